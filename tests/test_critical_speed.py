@@ -13,6 +13,7 @@ import pytest
 from wedgerig import ScenarioError, load_scenario, simulate
 from wedgerig.critical import (
     bracket_of,
+    constant_speed,
     decreasing_speed,
     envelope,
     linear_critical_speed_kmh,
@@ -94,6 +95,38 @@ def test_the_decreasing_speed_method_says_why_it_has_no_answer():
     # at t = 2.995 s, 1.8 km/h a second for 0.995 s after the ramp start: 88.21 km/h
     assert "stopped at t = 3 s, 88.21 km/h" in m["critical_speed_error"]
     assert "critical_speed_kmh" not in m
+
+
+def test_a_constant_speed_run_hunts_when_its_sway_is_sustained_not_when_it_dies_out_slowly():
+    # four wheelsets sway at 2.3 Hz for 8 s; the kick has passed after 2 s
+    data = {"hunting": {"threshold_mm": 0.5, "window_s": 1.0, "decay_rate_per_s": 0.03}}
+    t = np.arange(0.0, 8.0, 5e-3)
+
+    def run(amps):
+        cols = {"time_s": t}
+        for k, a in enumerate(amps, start=1):
+            cols[f"ws{k}_y_m"] = a * np.sin(2 * math.pi * 2.3 * t + k)
+        return constant_speed(data, pd.DataFrame(cols), left_table=False, kick_passed_s=2.0)
+
+    steady = np.full_like(t, 6e-3)
+    # dry friction: the envelope falls linearly, 0.3 mm/s from 5 mm (the empty wagon at
+    # 40 km/h): 3.1 mm in the last whole window (6-7 s), above the threshold, but its log
+    # slope (about −0.08 /s) is steeper than −0.03 /s: it settles
+    linear = 5e-3 - 3e-4 * t
+    m = run([linear] * 4)
+    assert m["hunting_amplitude_m"] == pytest.approx(5e-3 - 3e-4 * 6.5, rel=0.05)
+    assert m["hunting_growth_rate_per_s"] < -0.03 and m["hunting"] == 0
+    # one wheelset in a sustained cycle while the others die out: the wagon hunts
+    m = run([steady, linear, linear, linear])
+    assert m["hunting"] == 1 and abs(m["hunting_growth_rate_per_s"]) < 0.01
+    # a slow exponential decay at −0.02 /s (e-folding in 50 s) is not told from a cycle in
+    # 8 s: it counts as hunting; below the threshold at the end, any sway settles
+    m = run([6e-3 * np.exp(-0.02 * t)] * 4)
+    assert m["hunting_growth_rate_per_s"] == pytest.approx(-0.02, abs=0.005) and m["hunting"] == 1
+    assert run([np.full_like(t, 4e-4)] * 4)["hunting"] == 0
+    # the decay rate 0 counts every decay as settling
+    data["hunting"]["decay_rate_per_s"] = 0.0
+    assert run([6e-3 * np.exp(-0.02 * t)] * 4)["hunting"] == 0
 
 
 def test_a_speed_ramp_that_runs_the_track_backwards_is_refused():

@@ -29,8 +29,11 @@ the deceleration over the window's half length).
 **Constant speed** (``constant_speed``): the envelope of the last window
 (``hunting_amplitude_m``, largest over the wheelsets), the least-squares slope of its log over
 the windows after the kick has passed the last wheelset (``hunting_growth_rate_per_s``), and
-``hunting`` = 1 when the run hunts (last envelope at or above the threshold, or it left its
-contact table on the way), 0 when it settled, −1 when it stopped otherwise first, below the
+``hunting`` = 1 when the run hunts (a wheelset's last envelope at or above the threshold
+while its own log-envelope slope is not below −``hunting.decay_rate_per_s``, or it left its
+contact table on the way), 0 when it settled (every sway below the threshold at the end, or
+still above it but dying out faster than that rate: the slow, nearly linear decays of a
+dry-friction system outlast a short run), −1 when it stopped otherwise first, below the
 threshold (undecided). A bracket (``bracket``) is the highest settling speed below the lowest
 hunting one.
 
@@ -168,19 +171,27 @@ def constant_speed(
     thr = hu["threshold_mm"] * 1e-3
     win = hu["window_s"]
     t = ch["time_s"].to_numpy()
-    last, rate = 0.0, -math.inf
+    decay = hu["decay_rate_per_s"]
+    last, rate, sways = 0.0, -math.inf, False
     for col in _wheelset_columns(ch):
         ends, amps = envelope(t, ch[col].to_numpy(), win, 0.0)
         if len(amps) == 0:
             continue
         last = max(last, float(amps[-1]))
+        # this wheelset's growth: the log-envelope's slope after the kick has passed
+        own = math.nan
         sel = (ends - win >= kick_passed_s) & (amps > 0)
         if np.count_nonzero(sel) >= 2:
-            rate = max(rate, float(np.polyfit(ends[sel], np.log(amps[sel]), 1)[0]))
-    hunts = left_table or last >= thr
+            own = float(np.polyfit(ends[sel], np.log(amps[sel]), 1)[0])
+            rate = max(rate, own)
+        # it hunts while above the threshold at the end and not dying out faster than decay
+        if amps[-1] >= thr and not own < -decay:
+            sways = True
+    hunts = left_table or sways
     m: dict = {
         "hunting_threshold_m": thr,
         "hunting_window_s": win,
+        "hunting_decay_rate_per_s": decay,
         "hunting_amplitude_m": last,
         "hunting_growth_rate_per_s": rate if math.isfinite(rate) else math.nan,
         "hunting": int(hunts) if completed or hunts else -1,

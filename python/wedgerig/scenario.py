@@ -88,6 +88,7 @@ UNITS: dict[str, tuple[str, float]] = {
     "GPa": ("_gpa", 1e9),
     "s/m": ("_s_per_m", 1.0),
     "m/s²": ("_m_per_s2", 1.0),
+    "1/s": ("_per_s", 1.0),
 }
 
 
@@ -464,6 +465,9 @@ SCHEMA: dict[str, Spec] = {
     ),
     "hunting.window_s": _within(
         "s", 0.1, 10.0, "a window holds one to a few hunting cycles (1 to 4 Hz)"
+    ),
+    "hunting.decay_rate_per_s": _within(
+        "1/s", 0.0, 10.0, "a sustained cycle's envelope slope is about 0; 0 counts every decay"
     ),
     "output.raw_channels": Spec("str"),
 }
