@@ -208,6 +208,36 @@ def test_nadal_limit_by_hand():
 # ---------------------------------------------------------------- energy at constant speed
 
 
+def test_the_train_decelerates_the_wagon_through_its_drawgear():
+    # the empty wagon on ideal track, no kick, the frame decelerating at 0.5 m/s² from 3 s:
+    # the drawgear pulls the wagon back by its mass times a, plus the four wheelsets' spin
+    # inertia I_y·a/r0² (their spin slows through the creep), the carbody stays with the
+    # frame (lagging by F/k), the wheels roll at the frame's speed. Without the drawgear the
+    # wagon rolled on at 90 km/h ahead of the frame (the decreasing-speed runs until
+    # 2026-12-18)
+    sc = load_scenario("wagon-empty-critical-speed").replace(
+        {"track.duration_s": 6.0, "track.kick_amplitude_mm": 0.0}
+    )
+    r = simulate(sc, keep_raw=True)
+    assert r.error is None
+    ch, raw, d = r.channels, r.raw, sc.data
+    t = ch["time_s"].to_numpy()
+    late = t > 5.0
+    ws = d["wheelset"]
+    mass = sum(r.rig.masses_kg.values())
+    spin = 4 * ws["inertia_kg_m2"][1] / ws["nominal_radius_m"] ** 2
+    a = d["track"]["acceleration_m_per_s2"]
+    pull = ch["drawgear_force_n"].to_numpy()[late]
+    assert pull.mean() == pytest.approx((mass + spin) * a, rel=0.01)
+    # 21 870 kg and 4 × 120/0.46² = 2268 kg: 12.07 kN
+    assert pull.mean() == pytest.approx(-12070.0, rel=0.01)
+    lag = pull.mean() / (d["wagon"]["drawgear_stiffness_kn_per_m"] * 1e3)
+    assert raw["carbody.x"].to_numpy()[late].mean() == pytest.approx(-lag, rel=0.02)
+    v = ch["speed_kmh"].to_numpy()[late] / 3.6
+    rolling = raw["wheelset1.wy"].to_numpy()[late] * ws["nominal_radius_m"]
+    assert np.max(np.abs(rolling - v)) < 1e-3 * v.max()
+
+
 def test_power_to_keep_the_speed_equals_the_dissipation():
     # the empty wagon at a constant 54 km/h, its cones (1:20) on knife edges kicked by a 3 mm
     # alignment bump; the window starts once the bump has passed the trailing wheelset:

@@ -460,6 +460,12 @@ SCHEMA: dict[str, Spec] = {
         "MN/m", 0.01, 100.0, "elastomer bearings: about 1 to 5 MN/m", lo_open=True
     ),
     "wagon.side_bearing_mu": _MU,
+    "wagon.drawgear_stiffness_kn_per_m": _within(
+        "kN/m", 1.0, 1e6, "the train's hold on the wagon's speed", lo_open=True
+    ),
+    "wagon.drawgear_damping_kn_s_per_m": _within(
+        "kN·s/m", 0.0, 1e5, "about critical for the wagon on the drawgear"
+    ),
     "hunting.threshold_mm": _within(
         "mm", 0.001, 10.0, "the flanges bound hunting at about 6 mm", lo_open=True
     ),

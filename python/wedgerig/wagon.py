@@ -159,7 +159,35 @@ def build_wagon(
         friction=friction,
     )
     wagon.body_masses_kg[wagon.carbody.name] = car.total_mass_kg
+    add_drawgear(b, data, rail, wagon.carbody.index, wagon.carbody.cg)
     return wagon
+
+
+#: the spring of the drawgear in the directions it does not hold (N/m, N·m/rad): the
+#: engine's springs want a positive definite stiffness; 1 N/m against the suspension's MN/m
+DRAWGEAR_SLACK = 1.0
+#: the drawgear element's name (its channels: ``drawgear.fx`` …, the force on the carbody)
+DRAWGEAR = "drawgear"
+
+
+def add_drawgear(b, data: dict, rail: int, carbody: int, cg) -> int:
+    """The train's hold on the wagon's speed: a longitudinal spring-damper from the track
+    frame's origin body ``rail`` to the carbody's c.g. (``wagon.drawgear_stiffness_kn_per_m``,
+    ``wagon.drawgear_damping_kn_s_per_m``; slack, ``DRAWGEAR_SLACK``, in every other
+    direction). Without it nothing but the creep would slow the wagon: its wheelsets spin
+    freely, so when the track frame decelerates (``track.acceleration_m_per_s2``) the wagon
+    rolls on at its starting speed, ahead of the frame (what every decreasing-speed run did
+    until 2026-12-18). With it the train sets the speed, as a locomotive does through the
+    couplers: the wagon is pulled back (or along, against its running resistance), the
+    wheelsets' spin follows through the longitudinal creep. Returns the element's index."""
+    wg = data["wagon"]
+    k = wg["drawgear_stiffness_kn_per_m"] * 1e3
+    c = wg["drawgear_damping_kn_s_per_m"] * 1e3
+    slack = DRAWGEAR_SLACK
+    stiffness = np.diag([k, slack, slack, slack, slack, slack])
+    damping = np.diag([c, 0.0, 0.0, 0.0, 0.0, 0.0])
+    cg = [float(v) for v in cg]
+    return b.add_spring(DRAWGEAR, rail, carbody, stiffness, cg, [0.0, 0.0, 0.0], damping=damping)
 
 
 # ---------------------------------------------------------------- the wagon as an assembly
@@ -241,6 +269,7 @@ def required_channels(wagon: Wagon) -> list[str]:
     names += [f"carbody.{c}" for c in ("fx", "fy", "fz", "mx", "my", "mz")]
     names += [f"{e}.{s}.l_v" for e, s in _wheels(wagon)]
     names += [f"{b}.vx" for b in wagon.body_masses_kg]
+    names += [f"{DRAWGEAR}.fx"]
     from .run import GLOBAL_CHANNELS
 
     names += list(GLOBAL_CHANNELS)
@@ -317,6 +346,8 @@ def derive_channels(wagon: Wagon, raw):
     for b, m in wagon.body_masses_kg.items():
         px = px + m * raw[f"{b}.vx"].to_numpy()
     out["momentum_x_kg_m_per_s"] = px
+    # the drawgear's pull on the carbody along the track (N): the train holding the speed
+    out["drawgear_force_n"] = raw[f"{DRAWGEAR}.fx"].to_numpy()
     out["energy_stored_j"] = (
         raw["energy.kinetic"].to_numpy()
         + raw["energy.gravity"].to_numpy()
@@ -569,8 +600,11 @@ def track_metrics(wagon: Wagon, data: dict, ch) -> dict:
 def energy_metrics(data: dict, ch, t0: float, t1: float, kind: str) -> dict:
     """The energy of a wagon rolling at constant speed V on ideal track over [t0, t1]
     (docs/model.md): in the track frame the rails' material runs past at −V, so the work
-    they do on the wagon is −V·ΔP_x (P_x the wagon's momentum along the track in the frame):
-    the work a locomotive would do to keep the speed, ``traction_work_j``; it must equal the
+    they do on the wagon is −V times their push along the track, −V·(ΔP_x − J) (P_x the
+    wagon's momentum along the track in the frame, J the drawgear's impulse on it, whose
+    anchor is at rest in the frame and does no work there; J/Δt is the running resistance the
+    train holds, ``running_resistance_n``): the work a locomotive would do to keep the
+    speed, ``traction_work_j``; it must equal the
     energy dissipated (creep, contact damping, friction; ``dissipated_window_j``) plus the
     change of the stored energy (``stored_energy_change_j``), ``energy_balance_error`` the
     mismatch over the dissipated energy. NaN-free only for constant speed on ideal track
@@ -591,7 +625,13 @@ def energy_metrics(data: dict, ch, t0: float, t1: float, kind: str) -> dict:
     def at(col: str, x: float) -> float:
         return float(np.interp(x, t, ch[col].to_numpy()))
 
-    work = -v * (at("momentum_x_kg_m_per_s", t1) - at("momentum_x_kg_m_per_s", t0))
+    # the rails' push along the track: the momentum's change less the drawgear's impulse
+    w = (t >= t0) & (t <= t1)
+    pull = np.r_[at("drawgear_force_n", t0), ch["drawgear_force_n"].to_numpy()[w]]
+    tp = np.r_[t0, t[w]]
+    pull, tp = np.r_[pull, at("drawgear_force_n", t1)], np.r_[tp, t1]
+    impulse = float(np.sum(0.5 * (pull[1:] + pull[:-1]) * np.diff(tp)))
+    work = -v * (at("momentum_x_kg_m_per_s", t1) - at("momentum_x_kg_m_per_s", t0) - impulse)
     diss = at("dissipated_j", t1) - at("dissipated_j", t0)
     stored = at("energy_stored_j", t1) - at("energy_stored_j", t0)
     dt = t1 - t0
@@ -600,6 +640,7 @@ def energy_metrics(data: dict, ch, t0: float, t1: float, kind: str) -> dict:
         "dissipated_window_j": diss,
         "stored_energy_change_j": stored,
         "traction_power_w": work / dt,
+        "running_resistance_n": impulse / dt,
         "dissipated_power_w": diss / dt,
     }
     m["energy_balance_error"] = abs(work - stored - diss) / diss if diss > 0 else float("nan")
