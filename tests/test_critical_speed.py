@@ -131,9 +131,10 @@ def test_a_constant_speed_run_hunts_when_its_sway_is_sustained_not_when_it_dies_
 
 def test_a_speed_ramp_that_runs_the_track_backwards_is_refused():
     with pytest.raises(ScenarioError) as e:
-        load_scenario("wagon-empty-critical-speed").set("track.ramp_duration_s", 60.0)
+        load_scenario("wagon-empty-critical-speed").set("track.ramp_duration_s", 100.0)
     msg = str(e.value)
-    assert "track.ramp_duration_s" in msg and "-18 km/h" in msg and ">= 0" in msg
+    # 60 km/h − 3.6 × 0.2 m/s² × 100 s = −12 km/h
+    assert "track.ramp_duration_s" in msg and "-12 km/h" in msg and ">= 0" in msg
 
 
 def test_bracket_is_the_highest_settling_speed_below_the_lowest_hunting_one():

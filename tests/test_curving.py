@@ -199,19 +199,29 @@ def test_the_bogies_turn_under_the_carbody_by_the_chord_angle(wagon_curve):
 
 def test_left_and_right_curves_mirror_the_wagon(wagon_curve):
     # the wagon's run is sensitive to the integrator's steps (flange impacts and the wedges'
-    # stick-slip on the way in: changing rtol by 3 % moves a trailing wheelset by 0.1 mm), so
-    # the mirror holds to that: the leading wheelset and the bogies' yaw to 1 %, every wheel
-    # load to 1 % of W/8, the trailing wheelsets' small shifts to 0.3 mm
+    # stick-slip on the way in: changing rtol by 3 % moves a trailing wheelset by 0.1 mm;
+    # changing the drawgear's stiffness by 0.1 % moves the leading wheelset's yaw by 1 %),
+    # and the friction holds whichever of two states the way in leaves: the side-to-side
+    # split of the trailing wheelsets' loads flips with a 0.1 % change of the drawgear
+    # (measured 2026-12-18, right less left mirrored, in % of W/8: ws4 −8.3 / +7.9 at
+    # 1000 kN/m, +8.7 / −8.5 at 999 kN/m; ws2, ws3 1.3–1.9; without a drawgear 0.2). So the
+    # mirror holds to that: the leading wheelset's shift to 1 %, its yaw to 2 %, its wheel
+    # loads to 1.5 % of W/8; every wheelset's load (both wheels) to 1 % of W/8 and its shift
+    # to 1 mm (the trailing ones: 0.4 mm right against −1.2 mm left at 1000 kN/m); the
+    # bogies' yaw to 3 % (the rear bogie −11.06 / +11.29 mrad)
     a = wagon_curve.metrics
     b = simulate(load_scenario("wagon-curving", {"track.curve": "right"})).metrics
     assert b["ws1_y_m"] == pytest.approx(-a["ws1_y_m"], rel=1e-2)
-    assert b["ws1_yaw_rad"] == pytest.approx(-a["ws1_yaw_rad"], rel=1e-2)
+    assert b["ws1_yaw_rad"] == pytest.approx(-a["ws1_yaw_rad"], rel=2e-2)
     assert b["ws1_r_l_v"] == pytest.approx(a["ws1_l_l_v"], rel=1e-2)
     share = a["weight_n"] / 8
+    for s, o in (("l", "r"), ("r", "l")):
+        assert b[f"ws1_{o}_q_n"] == pytest.approx(a[f"ws1_{s}_q_n"], abs=1.5e-2 * share)
     for k in range(1, 5):
-        for s, o in (("l", "r"), ("r", "l")):
-            assert b[f"ws{k}_{o}_q_n"] == pytest.approx(a[f"ws{k}_{s}_q_n"], abs=1e-2 * share)
-        assert abs(b[f"ws{k}_y_m"] + a[f"ws{k}_y_m"]) < 3e-4
+        pair_a = a[f"ws{k}_l_q_n"] + a[f"ws{k}_r_q_n"]
+        pair_b = b[f"ws{k}_l_q_n"] + b[f"ws{k}_r_q_n"]
+        assert pair_b == pytest.approx(pair_a, abs=1e-2 * share)
+        assert abs(b[f"ws{k}_y_m"] + a[f"ws{k}_y_m"]) < 1e-3
     for k in (1, 2):
         yaw = a[f"bogie{k}_yaw_rel_carbody_rad"]
-        assert -b[f"bogie{k}_yaw_rel_carbody_rad"] == pytest.approx(yaw, rel=1e-2)
+        assert -b[f"bogie{k}_yaw_rel_carbody_rad"] == pytest.approx(yaw, rel=3e-2)

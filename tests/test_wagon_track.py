@@ -216,7 +216,14 @@ def test_the_train_decelerates_the_wagon_through_its_drawgear():
     # wagon rolled on at 90 km/h ahead of the frame (the decreasing-speed runs until
     # 2026-12-18)
     sc = load_scenario("wagon-empty-critical-speed").replace(
-        {"track.duration_s": 6.0, "track.kick_amplitude_mm": 0.0}
+        {
+            "track.speed_kmh": 90.0,
+            "track.acceleration_m_per_s2": -0.5,
+            "track.ramp_start_s": 3.0,
+            "track.ramp_duration_s": 10.0,
+            "track.duration_s": 6.0,
+            "track.kick_amplitude_mm": 0.0,
+        }
     )
     r = simulate(sc, keep_raw=True)
     assert r.error is None
