@@ -118,6 +118,43 @@ def test_wagon_keys_take_effect():
     assert abs(r.metrics["wheel_load_error"]) < 1e-3
 
 
+def test_adapter_pads_carry_their_journals_and_let_the_wheelsets_spin():
+    # the empty wagon on elastomer adapter pads (a 6×6 spring-damper per journal on the
+    # bearing housing, the wheelset's pose without its spin): each of the eight pads carries
+    # an eighth of everything above the wheelsets, (21 870 − 4 × 1500) kg × g / 8 = 19 461 N,
+    # the wheel loads sum to the weight, and the wheelsets keep rolling at the track speed
+    # (that the pad's forces do not depend on the spin angle is the engine's test
+    # `a_pad_on_a_spinning_axle_acts_as_on_a_still_one_and_passes_no_axle_moment`)
+    from wedgerig.run import simulate
+
+    sc = load_scenario("wagon-empty-static").replace(
+        {"wagon.adapter_model": "pad", "track.duration_s": 1.5}
+    )
+    r = simulate(sc, keep_raw=True)
+    assert r.error is None
+    raw, d = r.raw, sc.data
+    assert not any(c.endswith(".roof.fn") for c in raw.columns)
+    above = sum(r.rig.masses_kg.values()) - 4 * d["wheelset"]["mass_kg"]
+    share = above * d["environment"]["gravity_m_per_s2"] / 8
+    assert share == pytest.approx(19461.0, rel=1e-3)
+    pads = [c for c in raw.columns if c.endswith(".pad.fz")]
+    assert len(pads) == 8
+    for c in pads:
+        # the force on the wheelset (the pad's top): down by its share, within 0.5 %
+        assert -raw[c].to_numpy()[-50:].mean() == pytest.approx(share, rel=5e-3)
+    assert abs(r.metrics["wheel_load_error"]) < 1e-4
+    v = d["track"]["speed_kmh"] / 3.6
+    r0 = d["wheelset"]["nominal_radius_m"]
+    for k in range(1, 5):
+        spin = raw[f"wheelset{k}.wy"].to_numpy()
+        # rolling at V on a radius within 1 % of r0, and not slowing (no axle moment)
+        assert spin[-1] * r0 == pytest.approx(v, rel=1e-2)
+        assert spin[-1] == pytest.approx(spin[0], rel=1e-6)
+    # a bad model name is refused naming the key
+    with pytest.raises(Exception, match="wagon.adapter_model"):
+        load_scenario("wagon-empty-static").set("wagon.adapter_model", "rubber")
+
+
 @pytest.mark.parametrize("rail_model", ["rigid", "lumped"])
 def test_a_lateral_kick_passes_under_the_wheelsets_in_turn(rail_model):
     # a 3 mm alignment kick over 8 m at s = 12 m, the wagon at 18 km/h: the rails move under

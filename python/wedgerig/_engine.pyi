@@ -52,6 +52,7 @@ class ModelBuilder:
         frame_a_rotation: Vec3 = ...,
         frame_b_rotation: Vec3 = ...,
         damping: npt.NDArray[np.float64] | None = None,
+        free_spin_b: bool = False,
     ) -> int: ...
     def add_contact(
         self,

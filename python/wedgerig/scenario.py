@@ -460,6 +460,16 @@ SCHEMA: dict[str, Spec] = {
         "MN/m", 0.01, 100.0, "elastomer bearings: about 1 to 5 MN/m", lo_open=True
     ),
     "wagon.side_bearing_mu": _MU,
+    "wagon.adapter_model": Spec("str", choices=("contacts", "pad")),
+    "wagon.adapter_pad_longitudinal_mn_per_m": _within(
+        "MN/m", 0.01, 1000.0, "elastomer adapter pads: a few MN/m in shear", lo_open=True
+    ),
+    "wagon.adapter_pad_lateral_mn_per_m": _within(
+        "MN/m", 0.01, 1000.0, "elastomer adapter pads: a few MN/m in shear", lo_open=True
+    ),
+    "wagon.adapter_pad_vertical_mn_per_m": _within(
+        "MN/m", 1.0, 10000.0, "elastomer adapter pads: 100 MN/m and more in compression"
+    ),
     "wagon.drawgear_stiffness_kn_per_m": _within(
         "kN/m", 1.0, 1e6, "the train's hold on the wagon's speed", lo_open=True
     ),

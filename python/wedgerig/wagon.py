@@ -231,6 +231,10 @@ def params_of(data: dict) -> tuple[CarbodyParams, SideFrameParams, float]:
             mu_static=wg["adapter_mu_static"],
             mu_sliding=wg["adapter_mu_sliding"],
         ),
+        adapter_model=wg["adapter_model"],
+        adapter_pad_longitudinal_n_per_m=wg["adapter_pad_longitudinal_mn_per_m"] * 1e6,
+        adapter_pad_lateral_n_per_m=wg["adapter_pad_lateral_mn_per_m"] * 1e6,
+        adapter_pad_vertical_n_per_m=wg["adapter_pad_vertical_mn_per_m"] * 1e6,
     )
     return car, sfp, 0.5 * wg["bogie_centre_distance_m"]
 

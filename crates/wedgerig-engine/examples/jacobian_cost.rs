@@ -35,6 +35,7 @@ fn star(arms: usize) -> Model {
         frame_a: Pose::from_position(Vector3::new(0.0, 0.0, 0.45)),
         frame_b: Pose::from_position(Vector3::new(0.0, 0.0, -0.25)),
         damping: nalgebra::Matrix6::zeros(),
+        free_spin_b: false,
         stiffness: k,
     });
     let params = ContactParams {
@@ -63,6 +64,7 @@ fn star(arms: usize) -> Model {
             frame_a: Pose::from_position(Vector3::new(x, 0.5, 0.4)),
             frame_b: Pose::from_position(Vector3::new(0.0, 0.0, -0.15)),
             damping: nalgebra::Matrix6::zeros(),
+            free_spin_b: false,
             stiffness: k,
         });
         for (i, dx) in [-0.05, 0.05].iter().enumerate() {

@@ -1,7 +1,7 @@
 //! coil-spring element: the 6×6 linear stiffness of paper eq. 5 between two body frames, with
 //! an optional 6×6 linear damping (a bushing; zero for the paper's coil springs).
 
-use nalgebra::{Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
 
 use crate::body::BodyKinematics;
 use crate::math::{rotation_vector, Pose};
@@ -38,6 +38,14 @@ pub struct Spring {
     /// 6×6 damping, same order: N·s/m, N·s/rad, N·m·s/rad; symmetric positive semi-definite
     /// (zeros: a pure spring)
     pub damping: Matrix6<f64>,
+    /// B spins in a bearing about its own body y axis (a wheelset's axle): B's frame then
+    /// rides on the bearing housing, B's pose without that spin (the swing part of its
+    /// orientation: yaw and roll of the axle kept, the spin angle taken out), its angular
+    /// velocity less the spin, and the moment about the axle is not transmitted (to either
+    /// body: the bearing turns freely). Caveat: give K no stiffness about the axle (the seat's
+    /// pitch, slack): the dropped axle moment is otherwise work the energy ½dᵀKd does not
+    /// see. A spring that spins with its wheelset (false) would wind up with the spin.
+    pub free_spin_b: bool,
 }
 
 /// Forces of a spring at one instant.
@@ -133,12 +141,37 @@ pub fn damping_problem(c: &Matrix6<f64>) -> Option<String> {
     None
 }
 
+/// The orientation `q` without its twist about the body's own y axis (swing–twist
+/// decomposition q = swing·twist, twist about body y, swing about an axis ⊥ y): the pose of a
+/// bearing housing on a spinning axle. Identity for a pure spin; the axle's direction
+/// (q·ŷ = swing·ŷ) is kept.
+pub fn without_spin(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+    let (w, y) = (q.w, q.j);
+    let n = (w * w + y * y).sqrt();
+    if n < 1e-12 {
+        // the axle turned upside down: no unique twist (never for a wheelset on its rails)
+        return *q;
+    }
+    let twist = UnitQuaternion::new_unchecked(Quaternion::new(w / n, 0.0, y / n, 0.0));
+    q * twist.inverse()
+}
+
 impl Spring {
     /// Forces for the kinematics of body A (`ka`) and body B (`kb`).
     pub fn forces(&self, ka: &BodyKinematics, kb: &BodyKinematics) -> SpringForces {
-        // world frames of seat and top
+        // world frames of seat and top (a top on a bearing: on B's pose without its spin)
         let fa = ka.pose.compose(&self.frame_a);
-        let fb = kb.pose.compose(&self.frame_b);
+        let (fb, omega_b, axle) = if self.free_spin_b {
+            let housing = Pose {
+                position: kb.pose.position,
+                rotation: without_spin(&kb.pose.rotation),
+            };
+            let axle = housing.rotation * Vector3::y();
+            let omega = kb.angular_velocity - axle * axle.dot(&kb.angular_velocity);
+            (housing.compose(&self.frame_b), omega, Some(axle))
+        } else {
+            (kb.pose.compose(&self.frame_b), kb.angular_velocity, None)
+        };
         // deformation in seat axes
         let dt = fa.rotation.inverse() * (fb.position - fa.position);
         let dr = rotation_vector(&(fa.rotation.inverse() * fb.rotation));
@@ -149,15 +182,20 @@ impl Spring {
         let mut dissipation = 0.0;
         if self.damping.iter().any(|c| *c != 0.0) {
             let rt = fa.rotation.inverse();
-            let dv = rt * (kb.point_velocity(&fb.position) - ka.point_velocity(&fb.position));
-            let dw = rt * (kb.angular_velocity - ka.angular_velocity);
+            let vb = kb.velocity + omega_b.cross(&(fb.position - kb.pose.position));
+            let dv = rt * (vb - ka.point_velocity(&fb.position));
+            let dw = rt * (omega_b - ka.angular_velocity);
             let rate = Vector6::new(dv.x, dv.y, dv.z, dw.x, dw.y, dw.z);
             let gd = self.damping * rate;
             dissipation = rate.dot(&gd);
             g += gd;
         }
         let force_on_b = -(fa.rotation * Vector3::new(g[0], g[1], g[2]));
-        let moment_on_b = -(fa.rotation * Vector3::new(g[3], g[4], g[5]));
+        let mut moment_on_b = -(fa.rotation * Vector3::new(g[3], g[4], g[5]));
+        // the bearing carries no moment about its axle
+        if let Some(a) = axle {
+            moment_on_b -= a * a.dot(&moment_on_b);
+        }
         SpringForces {
             point: fb.position,
             force_on_b,
@@ -203,6 +241,7 @@ mod tests {
             frame_a: Pose::identity(),
             frame_b: Pose::identity(),
             damping: nalgebra::Matrix6::zeros(),
+            free_spin_b: false,
             stiffness: wedge_k(),
         };
         let ka = BodyKinematics::at_rest(Pose::identity());
@@ -231,5 +270,91 @@ mod tests {
         let beta = -k[(4, 0)] * x / k[(4, 4)];
         assert!(beta > 0.0);
         assert!((beta - 445e3 * 0.128 * x / 11e3).abs() < 1e-12);
+    }
+
+    fn pad(free_spin_b: bool) -> Spring {
+        // an adapter pad: stiff along x, y, z and in roll and yaw, slack in pitch (the axle)
+        let k = Matrix6::from_diagonal(&Vector6::new(5e6, 4e6, 2e8, 2e5, 1.0, 3e5));
+        Spring {
+            name: "pad".into(),
+            body_a: 0,
+            body_b: 1,
+            frame_a: Pose::from_position(Vector3::new(0.0, 0.98, 0.0)),
+            frame_b: Pose::from_position(Vector3::new(0.0, 0.98, 0.0)),
+            damping: Matrix6::from_diagonal(&Vector6::new(2e4, 2e4, 2e4, 1e3, 0.0, 1e3)),
+            free_spin_b,
+            stiffness: k,
+        }
+    }
+
+    #[test]
+    fn without_spin_takes_out_the_spin_and_keeps_the_axle() {
+        // a swing (yaw 3 mrad about an axis in the x-z plane: no y part) then any spin
+        let swing = UnitQuaternion::from_scaled_axis(Vector3::new(0.002, 0.0, 0.003));
+        for spin in [0.0, 0.7, 3.0, -2.5, 50.0, 1234.5] {
+            let q = swing * UnitQuaternion::from_scaled_axis(Vector3::y() * spin);
+            let h = without_spin(&q);
+            assert!(
+                h.angle_to(&swing) < 1e-12,
+                "spin {spin}: {}",
+                h.angle_to(&swing)
+            );
+            // the axle's direction is the wheelset's
+            assert!((h * Vector3::y() - q * Vector3::y()).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_pad_on_a_spinning_axle_acts_as_on_a_still_one_and_passes_no_axle_moment() {
+        // the wheelset shifted, lifted, yawed and rolled against the side frame, moving and
+        // spinning at 54 rad/s (90 km/h): the pad's force, moment and energy do not depend on
+        // the spin angle, the spin rate is not damped, and there is no moment about the axle
+        let ka = BodyKinematics::at_rest(Pose::identity());
+        let yaw_roll = UnitQuaternion::from_scaled_axis(Vector3::new(0.004, 0.0, -0.003));
+        let pos = Vector3::new(0.001, -0.002, 0.0005);
+        let v = Vector3::new(0.01, -0.02, 0.003);
+        let w_swing = Vector3::new(0.05, 0.0, -0.02);
+        let at = |spin: f64, rate: f64| {
+            let q = yaw_roll * UnitQuaternion::from_scaled_axis(Vector3::y() * spin);
+            let axle = q * Vector3::y();
+            BodyKinematics::new(
+                Pose {
+                    position: pos,
+                    rotation: q,
+                },
+                v,
+                w_swing + axle * rate,
+            )
+        };
+        let s = pad(true);
+        let still = s.forces(&ka, &at(0.0, 0.0));
+        for (spin, rate) in [(0.8, 54.0), (2.0, -54.0), (400.0, 54.0)] {
+            let kb = at(spin, rate);
+            let f = s.forces(&ka, &kb);
+            assert!((f.force_on_b - still.force_on_b).norm() < 1e-6 * still.force_on_b.norm());
+            assert!((f.moment_on_b - still.moment_on_b).norm() < 1e-6 * still.moment_on_b.norm());
+            assert!((f.energy - still.energy).abs() < 1e-9 * still.energy);
+            assert!((f.dissipation - still.dissipation).abs() < 1e-9 * still.dissipation);
+            let axle = kb.pose.rotation * Vector3::y();
+            assert!(f.moment_on_b.dot(&axle).abs() < 1e-9 * f.moment_on_b.norm());
+        }
+        // by hand, shifted only and spinning: 1 mm along x against 5 MN/m, 0.5 mm up against
+        // 200 MN/m, −2 mm along y against 4 MN/m; the spin damps nothing
+        let q = UnitQuaternion::from_scaled_axis(Vector3::y() * 2.0);
+        let kb = BodyKinematics::new(
+            Pose {
+                position: pos,
+                rotation: q,
+            },
+            Vector3::zeros(),
+            Vector3::y() * 54.0,
+        );
+        let f = s.forces(&ka, &kb);
+        assert!((f.force_on_b - Vector3::new(-5e3, 8e3, -1e5)).norm() < 1e-6);
+        assert!(f.moment_on_b.norm() < 1e-6 && f.dissipation.abs() < 1e-9);
+        // the same pad turning with its wheelset's spin reads the yaw and roll through the
+        // spin angle (0.8 rad turns them into each other): its moment is wrong
+        let wound = pad(false).forces(&ka, &at(0.8, 54.0));
+        assert!((wound.moment_on_b - still.moment_on_b).norm() > 0.1 * still.moment_on_b.norm());
     }
 }

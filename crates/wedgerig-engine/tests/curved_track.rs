@@ -131,6 +131,7 @@ fn held_body(v: f64, radius: f64, roll: f64, d: Vector3<f64>, dr: Vector3<f64>) 
         frame_a: Pose::identity(),
         frame_b: Pose::identity(),
         damping: nalgebra::Matrix6::zeros(),
+        free_spin_b: false,
         stiffness: Matrix6::from_diagonal(&nalgebra::Vector6::new(1e5, 1e5, 1e5, 10.0, 10.0, 10.0)),
     });
     m

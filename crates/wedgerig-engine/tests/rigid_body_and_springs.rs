@@ -74,6 +74,7 @@ fn mass_on_spring(offset: f64) -> Model {
         frame_a: Pose::identity(),
         frame_b: Pose::identity(),
         damping: nalgebra::Matrix6::zeros(),
+        free_spin_b: false,
         stiffness: eq5_stiffness(445e3, 445e3, 520e3, 11e3, 11e3, 4.5e3, 0.256),
     });
     m
@@ -175,6 +176,7 @@ fn block_pushed_through_a_spring_traces_the_coulomb_loop() {
         frame_a: Pose::identity(),
         frame_b: Pose::identity(),
         damping: nalgebra::Matrix6::zeros(),
+        free_spin_b: false,
         stiffness: diagonal_stiffness([k, k, 1.0, 1.0, 1.0, 1.0]),
     });
     let settings = SolverSettings {
@@ -374,6 +376,7 @@ fn the_linearisation_maps_rotations_right_at_any_orientation() {
         },
         frame_b: Pose::identity(),
         damping: nalgebra::Matrix6::zeros(),
+        free_spin_b: false,
         stiffness: diagonal_stiffness([k, k, k, kr, kr, kr]),
     });
     let mut sim = Simulator::new(model, SolverSettings::default(), 10.0).unwrap();
@@ -432,6 +435,7 @@ fn mass_on_a_spring_follows_a_base_prescribed_step_by_step() {
         frame_a: Pose::identity(),
         frame_b: Pose::identity(),
         damping: nalgebra::Matrix6::zeros(),
+        free_spin_b: false,
         stiffness: diagonal_stiffness([k, k, k, 10.0, 10.0, 10.0]),
     });
     let point = |t: f64| PathPoint {

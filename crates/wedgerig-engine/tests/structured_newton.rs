@@ -58,6 +58,7 @@ fn coupled_model() -> Model {
             frame_a: Pose::from_position(Vector3::new(0.0, 0.0, 0.15)),
             frame_b: Pose::from_position(Vector3::new(0.0, 0.0, -0.15)),
             damping: nalgebra::Matrix6::zeros(),
+            free_spin_b: false,
             stiffness: wedgerig_engine::spring::eq5_stiffness(
                 445e3, 445e3, 520e3, 11e3, 11e3, 4.5e3, 0.256,
             ),
@@ -171,6 +172,7 @@ fn the_jacobian_cost_does_not_grow_with_the_number_of_bodies() {
                 frame_a: Pose::from_position(Vector3::new(0.0, 0.0, 0.15)),
                 frame_b: Pose::from_position(Vector3::new(0.0, 0.0, -0.15)),
                 damping: nalgebra::Matrix6::zeros(),
+                free_spin_b: false,
                 stiffness: diagonal_stiffness([1e5, 1e5, 1e5, 1e3, 1e3, 1e3]),
             });
         }

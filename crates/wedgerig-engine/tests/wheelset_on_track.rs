@@ -359,6 +359,7 @@ fn a_spinning_rotor_on_springs_whirls_at_the_gyroscopic_frequencies() {
             frame_a: at,
             frame_b: at,
             damping: nalgebra::Matrix6::zeros(),
+            free_spin_b: false,
             stiffness,
         });
     }

@@ -262,6 +262,7 @@ pub(crate) fn model_from_value(v: &Value) -> Result<Model, FileError> {
             frame_a: s.pose("frame_a")?,
             frame_b: s.pose("frame_b")?,
             damping: nalgebra::Matrix6::zeros(),
+            free_spin_b: false,
             stiffness: Matrix6::from_row_slice(&k),
         });
     }
@@ -328,6 +329,7 @@ mod tests {
             frame_a: pose,
             frame_b: Pose::identity(),
             damping: nalgebra::Matrix6::zeros(),
+            free_spin_b: false,
             stiffness: Matrix6::from_fn(|i, j| (i * 6 + j) as f64 * 0.1 + 1.0 / 7.0),
         });
         let params = ContactParams {

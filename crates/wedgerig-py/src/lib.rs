@@ -140,7 +140,10 @@ impl ModelBuilder {
     /// A 6×6 linear spring between a seat frame on body_a and a top frame on body_b (frames in
     /// body coordinates: position m, rotation vector rad); unstressed when the frames coincide.
     /// `damping`: an optional 6×6 damping (N·s/m, N·m·s/rad) at the deformation rate.
-    #[pyo3(signature = (name, body_a, body_b, stiffness, frame_a_position, frame_b_position, frame_a_rotation = [0.0; 3], frame_b_rotation = [0.0; 3], damping = None))]
+    /// `free_spin_b`: body_b spins in a bearing about its own y axis (a wheelset): the top
+    /// frame rides on its pose without the spin and no moment about the axle is passed
+    /// (give the stiffness no rate about the axle).
+    #[pyo3(signature = (name, body_a, body_b, stiffness, frame_a_position, frame_b_position, frame_a_rotation = [0.0; 3], frame_b_rotation = [0.0; 3], damping = None, free_spin_b = false))]
     #[allow(clippy::too_many_arguments)]
     fn add_spring(
         &mut self,
@@ -153,6 +156,7 @@ impl ModelBuilder {
         frame_a_rotation: [f64; 3],
         frame_b_rotation: [f64; 3],
         damping: Option<PyReadonlyArray2<'_, f64>>,
+        free_spin_b: bool,
     ) -> PyResult<usize> {
         let c = match damping {
             None => Matrix6::zeros(),
@@ -182,6 +186,7 @@ impl ModelBuilder {
             frame_a: pose(frame_a_position, frame_a_rotation),
             frame_b: pose(frame_b_position, frame_b_rotation),
             damping: c,
+            free_spin_b,
             stiffness: m,
         }))
     }

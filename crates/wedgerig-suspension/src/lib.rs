@@ -614,6 +614,7 @@ pub fn add_suspension(
             frame_a: at(world(&top_local) - seat_ref),
             frame_b: at(top_local),
             damping: nalgebra::Matrix6::zeros(),
+            free_spin_b: false,
             stiffness: k_wedge,
         });
         built.push(BuiltWedge {
@@ -633,6 +634,7 @@ pub fn add_suspension(
             frame_a: at(top - (origin + p.side_frame_reference(*sy))),
             frame_b: at(top - bolster_cg),
             damping: nalgebra::Matrix6::zeros(),
+            free_spin_b: false,
             stiffness: k_nest,
         });
     }

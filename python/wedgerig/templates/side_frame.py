@@ -14,10 +14,17 @@ spin does not move it — and a plane of the side frame's pedestal:
   (normals towards it): the adapter's fore–aft free travel, then stops;
 - **lugs**: two lateral stops a lateral clearance to either side (normals towards it).
 
+Or, with ``adapter_model = "pad"``, per journal an elastomeric **adapter pad** instead of the
+three interfaces: a 6×6 spring-damper between the pedestal (seat, side-frame axes) and the
+journal (top), whose top frame rides on the bearing housing — the wheelset's pose without its
+spin (the engine's ``free_spin_b``: no moment about the axle is passed). Stiff along x, y, z
+(``adapter_pad_*_mn_per_m``), slack in its three rotations (the side frame rocks on the pad
+as on the crown; the wheelset's yaw against the side frame comes from the two pads' shear at
+±``cg_lateral_m``: 2·k_x·b²), damping k·``ADAPTER_PAD_LOSS_S`` per axis. No clearance, no
+friction: the pad shears.
+
 The side frames are free bodies at the bogie centre's ±``cg_lateral_m``; the template returns
-them in the form the suspension template takes (`SuspensionPorts.side_frames`). Not yet here:
-an elastomeric adapter pad as a 6×6 stiffness (it needs a bearing frame that does not spin
-with the wheelset).
+them in the form the suspension template takes (`SuspensionPorts.side_frames`).
 """
 
 from __future__ import annotations
@@ -47,6 +54,11 @@ class SideFrameParams:
     adapter_law: InterfaceLaw = field(
         default_factory=lambda: InterfaceLaw(200e6, 20e3, 0.30, 0.25)  # assumed
     )
+    #: "contacts" (roof, jaws, lugs) or "pad" (an elastomeric pad: a 6×6 spring-damper)
+    adapter_model: str = "contacts"
+    adapter_pad_longitudinal_n_per_m: float = 5e6  # assumed
+    adapter_pad_lateral_n_per_m: float = 5e6  # assumed
+    adapter_pad_vertical_n_per_m: float = 200e6  # assumed (the roof contact's)
 
     def __post_init__(self) -> None:
         long_mm = self.adapter_longitudinal_clearance_mm
@@ -56,7 +68,14 @@ class SideFrameParams:
             ("wheelbase_m", 1.0 <= self.wheelbase_m <= 3.5),
             ("adapter_longitudinal_clearance_mm", 0 <= long_mm <= 50),
             ("adapter_lateral_clearance_mm", 0 <= self.adapter_lateral_clearance_mm <= 50),
+            ("adapter_pad_longitudinal_n_per_m", self.adapter_pad_longitudinal_n_per_m > 0),
+            ("adapter_pad_lateral_n_per_m", self.adapter_pad_lateral_n_per_m > 0),
+            ("adapter_pad_vertical_n_per_m", self.adapter_pad_vertical_n_per_m > 0),
         ]
+        if self.adapter_model not in ("contacts", "pad"):
+            raise ValueError(
+                f"side frame: adapter_model = {self.adapter_model!r}: one of 'contacts', 'pad'"
+            )
         for name, ok in checks:
             v = getattr(self, name)
             if not (math.isfinite(v) and ok):
@@ -82,6 +101,15 @@ class SideFrames:
 
     side_frames: dict[float, tuple[int, tuple[float, float, float]]] = field(default_factory=dict)
     contacts: dict[str, dict[str, list[str]]] = field(default_factory=dict)
+    #: the adapter pads' spring names by journal (``adapter_model = "pad"``)
+    pads: dict[str, str] = field(default_factory=dict)
+
+
+#: an adapter pad's damping per unit stiffness (s): about 6 % of critical for a 1.5 t wheelset
+#: on 5 MN/m (9 Hz); assumed
+ADAPTER_PAD_LOSS_S = 2e-3
+#: the pad's rotational rates (N·m/rad): slack; the engine wants a positive definite stiffness
+ADAPTER_PAD_SLACK = 1.0
 
 
 def add_side_frames(
@@ -113,6 +141,26 @@ def add_side_frames(
             on_axle = np.array([0.0, sy * p.cg_lateral_m, 0.0])
             journal = axle + on_axle
             tag = f"{prefix}{name}.adapter{k}"
+            if p.adapter_model == "pad":
+                kd = [
+                    p.adapter_pad_longitudinal_n_per_m,
+                    p.adapter_pad_lateral_n_per_m,
+                    p.adapter_pad_vertical_n_per_m,
+                ]
+                stiffness = np.diag([*kd, ADAPTER_PAD_SLACK, ADAPTER_PAD_SLACK, ADAPTER_PAD_SLACK])
+                damping = np.diag([ADAPTER_PAD_LOSS_S * k for k in kd] + [0.0, 0.0, 0.0])
+                b.add_spring(
+                    f"{tag}.pad",
+                    i_sf,
+                    i_ws,
+                    stiffness,
+                    (journal - cg).tolist(),
+                    on_axle.tolist(),
+                    damping=damping,
+                    free_spin_b=True,
+                )
+                out.pads[tag] = f"{tag}.pad"
+                continue
             names: dict[str, list[str]] = {"roof": [], "jaw": [], "lug": []}
             planes = [
                 ("roof", journal, (0.0, 0.0, -1.0)),
