@@ -245,6 +245,30 @@ def test_the_train_decelerates_the_wagon_through_its_drawgear():
     assert np.max(np.abs(rolling - v)) < 1e-3 * v.max()
 
 
+def test_the_energy_balance_holds_in_the_flange_cycle_on_the_lumped_track():
+    # the empty wagon on S1002/UIC60 at a constant 50 km/h, kicked into its flange-to-flange
+    # hunting cycle, on the lumped track (a track mass under each wheelset): flange impacts,
+    # moving rail bodies, the drawgear holding the speed. The traction work −V·(ΔP_x − J)
+    # must equal the dissipation plus the stored energy's change (measured 2026-12-18:
+    # 0.04 %; without the drawgear the wagon drifted off its track masses and the balance
+    # missed by 4–12 %)
+    sc = load_scenario("wagon-empty-critical-speed").replace(
+        {
+            "track.acceleration_m_per_s2": 0.0,
+            "track.ramp_duration_s": 0.0,
+            "track.duration_s": 6.0,
+            "track.speed_kmh": 50.0,
+            "track.rail_model": "lumped",
+        }
+    )
+    r = simulate(sc)
+    assert r.error is None
+    m = r.metrics
+    assert m["hunting_amplitude_m"] > 5e-3  # in the flange cycle
+    assert m["dissipated_window_j"] > 1000.0
+    assert m["energy_balance_error"] < 0.01
+
+
 def test_power_to_keep_the_speed_equals_the_dissipation():
     # the empty wagon at a constant 54 km/h, its cones (1:20) on knife edges kicked by a 3 mm
     # alignment bump; the window starts once the bump has passed the trailing wheelset:
