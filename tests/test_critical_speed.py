@@ -186,6 +186,11 @@ def test_the_eigenvalue_crossing_lies_between_a_decaying_and_a_growing_constant_
     # and the linear growth rate 10 km/h above has the time domain's sign and magnitude
     sigma = linear_stability(SLIDING, v_lin + 10.0, wedges="sliding").eigenvalue.real
     assert 0.5 * sigma < hi < 2.0 * sigma
+    # the decreasing-speed run of the same model (70 → 40 km/h, 0.1 mm kick): its envelope
+    # grows while above the crossing and decays below it, so it peaks there, late by half a
+    # 1 s window (0.9 km/h at 0.5 m/s²); measured 2026-12-18: 59.2 against 61.0 km/h
+    m = simulate(SLIDING).metrics
+    assert m["envelope_peak_speed_kmh"] == pytest.approx(v_lin - 0.9, abs=2.5)
 
 
 @pytest.mark.parametrize(
