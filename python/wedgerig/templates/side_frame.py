@@ -148,7 +148,7 @@ def add_side_frames(
                     p.adapter_pad_vertical_n_per_m,
                 ]
                 stiffness = np.diag([*kd, ADAPTER_PAD_SLACK, ADAPTER_PAD_SLACK, ADAPTER_PAD_SLACK])
-                damping = np.diag([ADAPTER_PAD_LOSS_S * k for k in kd] + [0.0, 0.0, 0.0])
+                damping = np.diag([ADAPTER_PAD_LOSS_S * rate for rate in kd] + [0.0, 0.0, 0.0])
                 b.add_spring(
                     f"{tag}.pad",
                     i_sf,
