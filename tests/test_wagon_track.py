@@ -293,3 +293,9 @@ def test_power_to_keep_the_speed_equals_the_dissipation():
     w, d, e = m["traction_work_j"], m["dissipated_window_j"], m["stored_energy_change_j"]
     assert abs(w - d) / d > 0.03
     assert w == pytest.approx(d + e, rel=0.01)
+    # the drawgear holds the speed: its mean pull forward on the carbody is the running
+    # resistance, and with the wagon's momentum nearly steady over the window the rails push
+    # back by as much, so V × that pull is the traction power (measured 0.385 N against
+    # 5.99 W / 15 m/s = 0.399 N: the momentum's small change makes the 4 %)
+    assert m["running_resistance_n"] > 0.0
+    assert m["running_resistance_n"] == pytest.approx(m["traction_power_w"] / 15.0, rel=0.1)
