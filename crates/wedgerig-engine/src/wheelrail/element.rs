@@ -242,6 +242,14 @@ impl ContactTable {
         })
     }
 
+    /// The rolling radius r0 of the wheels centred on their rails (m): the first points'
+    /// mean at the row nearest zero shift (the nearest end row if zero is outside).
+    pub fn nominal_radius(&self) -> f64 {
+        let (i, w, _) = self.bracket(0.0);
+        let row = &self.rows[if w > 0.5 { i + 1 } else { i }];
+        0.5 * (row[2 + R] + row[2 + POINT_COLUMNS + R])
+    }
+
     /// number of grid rows
     pub fn len(&self) -> usize {
         self.rows.len()
@@ -727,7 +735,32 @@ impl WheelRail {
         // meets its rail g/2 early, which a lookup at the shift from the rails' mean line
         // (the alignment) missed until the nominal clearance closed, then met with g/2 of
         // overlap at once (MN spikes and false derailments on FRA gauge, 2026-12-19)
-        out.rail_shift = [c.y - m.dev[0][0], c.y - m.dev[1][0]];
+        // ... and at rail level: a wheelset rolled by φ against its row's rigid roll φ0 (about
+        // its centre) carries its wheels' lowest points r0·(sin φ − sin φ0) across, so the
+        // wheel that stays on its rail while the other lifts (rolling about its contact) keeps
+        // its row, where the centre's shift moved r0·Δφ off (1.4 mm at 3 mrad: across
+        // S1002's flange root, MN pushes). φ0 is the C1 blend of the rows' rigid rolls at the
+        // centre's shift, so the lookup shift y_s(y, φ) is C1 too; its gradient,
+        // ∂y_s/∂y = 1 − r0·cos φ0·φ0′(y) and ∂y_s/∂(sin φ) = r0, enters the blend's energy
+        // gradient below
+        let r0 = self.table.nominal_radius();
+        let mut lookup_gradient = [1.0; 2];
+        for (side, gradient) in lookup_gradient.iter_mut().enumerate() {
+            let y = c.y - m.dev[side][0];
+            let b = self.table.blend(y);
+            let (mut roll0, mut droll0) = (0.0, 0.0);
+            for ((&row, &w), &dw) in b.rows.iter().zip(&b.weights).zip(&b.slopes) {
+                if row < self.table.len() {
+                    roll0 += w * self.table.rows[row][0];
+                    droll0 += dw * self.table.rows[row][0];
+                }
+            }
+            if b.outside {
+                droll0 = 0.0;
+            }
+            out.rail_shift[side] = y + r0 * (axle.z - roll0.sin());
+            *gradient = 1.0 - r0 * roll0.cos() * droll0;
+        }
         let blends = out.rail_shift.map(|y| self.table.blend(y));
         out.outside = blends.iter().any(|b| b.outside);
         for k in 0..4 {
@@ -776,15 +809,16 @@ impl WheelRail {
             if !pf.present {
                 continue;
             }
-            // BLEND_GRADIENT: the blend Σ w_j(y)·U_j of the rows' elastic energies depends on
-            // y through the weights too; its gradient −Σ U_j·w_j′(y) along y, at the wheelset
-            // centre, makes the blended normal forces conservative (without it a frictionless
-            // wheelset near S1002's flange gains 0.1–0.7 J a second)
+            // BLEND_GRADIENT: the blend Σ w_j(y_s)·U_j of the rows' elastic energies depends
+            // on the lookup shift y_s through the weights too; its gradient −Σ U_j·w_j′(y_s)
+            // times y_s's (along y at the wheelset centre, and r0 along sin φ: a moment
+            // −r0·(e × z) per unit, e the axle) makes the blended normal forces conservative
+            // (without it a frictionless wheelset near S1002's flange gains 0.1–0.7 J a second)
             if !blend.outside {
                 let dudy: f64 = energies.iter().zip(&blend.slopes).map(|(u, d)| u * d).sum();
-                let push = Vector3::y() * -dudy;
+                let push = Vector3::y() * (-dudy * lookup_gradient[k % 2]);
                 force += push;
-                moment_at_origin += c.cross(&push);
+                moment_at_origin += c.cross(&push) - axle.cross(&Vector3::z()) * (dudy * r0);
             }
             // a second point present in one row only fades in over the step: report its
             // geometry as that row's, its forces weighted
@@ -1329,10 +1363,13 @@ mod tests {
         let base = wheelset(1.037e-3, 1e-4, 0.002, Vector3::new(0.0, 0.01, 0.0), v / R0);
         let irr = uniform(0.0, 0.5e-3, 0.0, -3e-3);
         let on = f.forces_on(&base, &rail, v, Some(&irr), 3.0);
-        assert!((on.rail_shift[0] - 2.037e-3).abs() < 1e-12);
-        assert!((on.rail_shift[1] + 0.963e-3).abs() < 1e-12);
+        // (each shift at rail level: r0·(sin φ − sin φ0) from the wheel's row, the base's roll
+        // being the rigid one at 1.037 mm: r0·λ·Δy/e ≈ 30 and 60 µm here)
+        assert!((on.rail_shift[0] - 2.037e-3).abs() < 1e-4);
+        assert!((on.rail_shift[1] + 0.963e-3).abs() < 1e-4);
         for (k, y_rail) in [(0, -1.0e-3), (1, 2.0e-3)] {
             let ideal = f.forces(&moved(&base, Vector3::new(0.0, -y_rail, 0.0)), &rail, v);
+            assert!((on.rail_shift[k] - ideal.rail_shift[k]).abs() < 1e-12);
             let (a, b) = (&ideal.points[k], &on.points[k]);
             assert!(a.normal > 1e3);
             assert!(
@@ -1400,6 +1437,207 @@ mod tests {
             q * k.velocity,
             q * k.angular_velocity,
         )
+    }
+
+    // the wheelset `k` turned by θ about x through the point `pivot`
+    fn rolled_about(k: &BodyKinematics, pivot: Vector3<f64>, theta: f64) -> BodyKinematics {
+        let q = UnitQuaternion::from_scaled_axis(Vector3::new(theta, 0.0, 0.0));
+        BodyKinematics::new(
+            Pose {
+                position: pivot + q * (k.pose.position - pivot),
+                rotation: q * k.pose.rotation,
+            },
+            k.velocity,
+            k.angular_velocity,
+        )
+    }
+
+    // the elastic part of the contact forces at rest is −∇U of the blended energy U: each
+    // of the six rigid-body displacements (translations, rotations about the centre) against
+    // the central difference of U, in N and N·m, as (hand, got, scale)
+    fn energy_gradient_check(f: &WheelRail, k: &BodyKinematics) -> Vec<(f64, f64, f64)> {
+        let rail = BodyKinematics::at_rest(Pose::identity());
+        let out = f.forces(k, &rail, 0.0);
+        let c = k.pose.position;
+        let force: Vector3<f64> = out.points.iter().map(|p| p.force).sum();
+        let moment: Vector3<f64> = out
+            .points
+            .iter()
+            .map(|p| (p.point - c).cross(&p.force) + p.moment)
+            .sum();
+        let scale = out.points.iter().map(|p| p.normal).sum::<f64>();
+        let energy = |d: Vector3<f64>, r: Vector3<f64>| {
+            let q = UnitQuaternion::from_scaled_axis(r);
+            let moved = BodyKinematics::new(
+                Pose {
+                    position: c + d,
+                    rotation: q * k.pose.rotation,
+                },
+                Vector3::zeros(),
+                Vector3::zeros(),
+            );
+            f.forces(&moved, &rail, 0.0).energy
+        };
+        let (h, hr) = (1e-8, 1e-8);
+        let mut rows = Vec::new();
+        for i in 0..3 {
+            let e = Vector3::ith(i, 1.0);
+            let du =
+                (energy(e * h, Vector3::zeros()) - energy(-e * h, Vector3::zeros())) / (2.0 * h);
+            rows.push((-du, force[i], scale));
+            let du =
+                (energy(Vector3::zeros(), e * hr) - energy(Vector3::zeros(), -e * hr)) / (2.0 * hr);
+            rows.push((-du, moment[i], scale));
+        }
+        rows
+    }
+
+    #[test]
+    fn the_contact_forces_at_rest_are_the_gradient_of_the_blended_energy() {
+        // at rest (no creep, no damping) the forces must be −∇U of the blended elastic energy
+        // U = Σ w_j(y_s)·U_j: level, yawed, and rolled about the left wheel's contact (the
+        // right wheel lifting, the rows looked up at rail level, whose roll term is a moment;
+        // without it the roll moment misses by r0·∂U/∂y_s, 67 N·m of 34 kN·m here); on the cones and on the
+        // table with a root jump at 3.05 mm (the rolled wheelset's centre lies past it). The
+        // rows' rigid poses carry the yawed contact's lead too, so U does not see the yaw
+        // moment of the normal forces about the lead (measured ≤ 7.3e-5·ΣN N·m); the rest
+        // holds to difference-quotient round-off (measured ≤ 9e-8·ΣN)
+        let rail = BodyKinematics::at_rest(Pose::identity());
+        for table in [cone_table(), kinked_table()] {
+            let f = WheelRail {
+                table,
+                ..element(CreepLaw::Linear)
+            };
+            for (y, yaw, theta) in [
+                (1.23e-3, 0.0, 0.0),
+                (2.93e-3, 2e-3, 0.0),
+                (2.6e-3, 0.0, -3e-3),
+                (2.0e-3, 1e-3, -2e-3),
+            ] {
+                let level = wheelset(y, 1e-4, yaw, Vector3::zeros(), 0.0);
+                let pivot = f.forces(&level, &rail, 0.0).points[0].point;
+                let k = rolled_about(&level, pivot, theta);
+                let rows = energy_gradient_check(&f, &k);
+                for (dof, (hand, got, scale)) in rows.into_iter().enumerate() {
+                    assert!(scale > 4e4, "{y} {theta}: ΣN {scale}");
+                    let tol = if dof == 5 { 1e-4 } else { 1e-6 };
+                    assert!(
+                        (hand - got).abs() < tol * scale,
+                        "y {y}, yaw {yaw}, roll {theta}, dof {dof}: −∂U {hand} against {got}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_power_of_the_contact_forces_is_the_energy_rate_less_the_creep_dissipation() {
+        // for any motion of the wheelset (v, ω) over rails whose material runs at −V x̂ in the
+        // track frame, the work rate of the contact forces on the wheelset and on the rails'
+        // material, F·v + M·ω + V·F_x, is −dU/dt − D: the normal forces derive from the
+        // blended energy U and the creep forces dissipate D = −Σ F_t·slip ≥ 0. A force out of
+        // the gradient, a slip taken at the wrong point or a moment about the wrong centre
+        // breaks it at the first order (the roll couple missing: 3.4 W of 8.9e4 W, rolled case)
+        let rail = BodyKinematics::at_rest(Pose::identity());
+        for table in [cone_table(), kinked_table()] {
+            let f = WheelRail {
+                table,
+                ..element(CreepLaw::Linear)
+            };
+            for (y, yaw, theta, speed) in [
+                (1.23e-3, 0.0, 0.0, 0.0),
+                (2.6e-3, 0.0, -3e-3, 0.0),
+                (2.0e-3, 1e-3, -2e-3, 0.0),
+                (2.0e-3, 1e-3, -2e-3, 10.0),
+                (2.0e-3, 0.0, 0.0, 10.0),
+            ] {
+                let level = wheelset(y, 1e-4, yaw, Vector3::zeros(), 0.0);
+                let pivot = f.forces(&level, &rail, 0.0).points[0].point;
+                let k0 = rolled_about(&level, pivot, theta);
+                let v = Vector3::new(0.01, 0.02, -0.003);
+                let w =
+                    Vector3::new(0.05, 0.01, 0.02) + (k0.rotation * Vector3::y()) * (speed / R0);
+                let at = |dt: f64| {
+                    let q = UnitQuaternion::from_scaled_axis(w * dt);
+                    BodyKinematics::new(
+                        Pose {
+                            position: k0.pose.position + v * dt,
+                            rotation: q * k0.pose.rotation,
+                        },
+                        v,
+                        w,
+                    )
+                };
+                let out = f.forces(&at(0.0), &rail, speed);
+                let c = k0.pose.position;
+                let force: Vector3<f64> = out.points.iter().map(|p| p.force).sum();
+                let moment: Vector3<f64> = out
+                    .points
+                    .iter()
+                    .map(|p| (p.point - c).cross(&p.force) + p.moment)
+                    .sum();
+                // the energy rate by central differences along the motion
+                let h = 1e-7;
+                let dudt = (f.forces(&at(h), &rail, speed).energy
+                    - f.forces(&at(-h), &rail, speed).energy)
+                    / (2.0 * h);
+                let power = force.dot(&v) + moment.dot(&w) + speed * force.x;
+                let scale = out.dissipation.abs() + dudt.abs();
+                // U does not see the yaw moment of the normal forces about a yawed contact's
+                // lead (bounded by 7.3e-5·ΣN N·m in the gradient test above): its power
+                // against the yaw rate is the one first-order term allowed (measured 0.035 W
+                // at 1 mrad yaw, 0.02 rad/s)
+                let sum_normal: f64 = out.points.iter().map(|p| p.normal).sum();
+                let lead = if yaw != 0.0 {
+                    7.3e-5 * sum_normal * w.z.abs()
+                } else {
+                    0.0
+                };
+                assert!(out.dissipation >= 0.0);
+                assert!(
+                    (power + dudt + out.dissipation).abs() < 1e-6 * scale + lead,
+                    "y {y} yaw {yaw} θ {theta} V {speed}: P {power} vs −dU/dt − D {}",
+                    -dudt - out.dissipation
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_wheel_stays_on_its_rail_while_the_other_lifts() {
+        // the wheelset at 2.6 mm turned by −3 mrad about its left wheel's contact point: the
+        // right wheel lifts 4.5 mm off its rail, the left one keeps its contact and approach
+        // (to the second order, µm), so its normal force is the level wheelset's. Looked up
+        // by the centre's shift, which the roll carries r0·θ = 1.4 mm across, the left wheel
+        // was read on the root's 44.5° of the table with the flange root jump at 3.05 mm and
+        // lost its contact (the one-row MN pushes of hunting runs, before 2026-12-19)
+        let v = 10.0;
+        let rail = BodyKinematics::at_rest(Pose::identity());
+        for table in [cone_table(), kinked_table()] {
+            let f = WheelRail {
+                table,
+                ..element(CreepLaw::Polach(PolachParams::constant(0.3)))
+            };
+            let level = wheelset(2.6e-3, 1e-4, 0.0, Vector3::zeros(), v / R0);
+            let ideal = f.forces(&level, &rail, v);
+            let on = f.forces(
+                &rolled_about(&level, ideal.points[0].point, -3e-3),
+                &rail,
+                v,
+            );
+            let (a, b) = (&ideal.points[0], &on.points[0]);
+            assert!(a.normal > 1e3);
+            assert!(
+                (a.normal - b.normal).abs() < 2e-3 * a.normal,
+                "{} vs {} (shift {:?})",
+                a.normal,
+                b.normal,
+                on.rail_shift
+            );
+            assert!((a.angle - b.angle).abs() < 1e-3);
+            // the right wheel is in the air
+            assert!(on.points[1].normal == 0.0 && on.points[1].penetration < -4e-3);
+        }
     }
 
     #[test]
