@@ -220,9 +220,10 @@ def test_left_and_right_curves_mirror_the_wagon(wagon_curve):
     # mirror holds to that: the leading wheelset's shift to 1 %, its yaw to 2 %, its wheel
     # loads to 1.5 % of W/8; every wheelset's load (both wheels) to 1 % of W/8 and its shift
     # to 1 mm (the trailing ones: 0.4 mm right against −1.2 mm left at 1000 kN/m); the
-    # bogies' yaw to 6 %, which the centre bowls' friction holds where the way in leaves it
-    # (the rear bogie −11.06 / +11.29 mrad with a ±12 mm contact table, −11.09 / +11.70 with
-    # the same rows on a ±20 mm one, 2026-12-19: the grid's origin alone moves it by round-off)
+    # front bogie's yaw to 2 % (measured 0.3 %), the rear one's to 15 %: the centre bowls'
+    # friction holds it where the way in leaves it, and that is one of two states, about 12.0
+    # or 13.45 mrad, picked by round-off (measured 2026-12-23, left / right mirrored: −13.455
+    # / −12.003 at rtol 2.9e-4, −12.000 / −13.454 at 3.0e-4, −11.909 / −11.893 at 3.1e-4)
     a = wagon_curve.metrics
     b = simulate(load_scenario("wagon-curving", {"track.curve": "right"})).metrics
     assert b["ws1_y_m"] == pytest.approx(-a["ws1_y_m"], rel=1e-2)
@@ -236,6 +237,6 @@ def test_left_and_right_curves_mirror_the_wagon(wagon_curve):
         pair_b = b[f"ws{k}_l_q_n"] + b[f"ws{k}_r_q_n"]
         assert pair_b == pytest.approx(pair_a, abs=1e-2 * share)
         assert abs(b[f"ws{k}_y_m"] + a[f"ws{k}_y_m"]) < 1e-3
-    for k in (1, 2):
+    for k, rel in ((1, 2e-2), (2, 0.15)):
         yaw = a[f"bogie{k}_yaw_rel_carbody_rad"]
-        assert -b[f"bogie{k}_yaw_rel_carbody_rad"] == pytest.approx(yaw, rel=6e-2)
+        assert -b[f"bogie{k}_yaw_rel_carbody_rad"] == pytest.approx(yaw, rel=rel)

@@ -339,33 +339,41 @@ def test_power_to_keep_the_speed_equals_the_dissipation():
     # alignment bump; the window starts once the bump has passed the trailing wheelset:
     # ideal straight track from then on, the wheelsets' sway decaying through creep. In the
     # track frame the rails' material runs past at −V, so the work the rails do on the wagon
-    # is −V·ΔP_x (P_x its momentum along the track): the work a locomotive spends to hold the
-    # speed, V × the rolling resistance. It must equal the dissipation (creep, contact
-    # damping, friction) plus the change of the stored energy, here to 1 % of the
-    # dissipation (the quadratures' and the 200 Hz samples' error; measured 0.003 % since the
-    # C1 row blend of 2026-12-19, 0.13 % with the linear one)
-    sc = load_scenario("wagon-empty-static").set("track.speed_kmh", 54.0)
-    sc = sc.set("solver.output_rate_hz", 200.0).set("track.duration_s", 4.0)
-    sc = sc.set("track.kick_amplitude_mm", 3.0).set("track.kick_position_m", 5.0)
-    r = simulate(sc)
-    m = r.metrics
-    assert r.error is None
+    # is −V·(ΔP_x − J) (P_x its momentum along the track, J the drawgear's impulse): the work
+    # a locomotive spends to hold the speed. It must equal the dissipation (creep, contact
+    # damping, friction) plus the change of the stored energy. What is left is the
+    # integrator's energy error, and it shrinks with the tolerances (measured 2026-12-23 with
+    # 1 kHz samples: 0.40 % of the dissipation at the defaults, 0.014 % at tolerances ten
+    # times tighter, 0.010 % at a hundred; with 200 Hz samples the drawgear impulse's
+    # trapezoid adds up to 1.2 %, and the 0.003 % quoted before 2026-12-23 was where the
+    # window's ends fell)
+    def run(tighter: float):
+        sc = load_scenario("wagon-empty-static").set("track.speed_kmh", 54.0)
+        sc = sc.set("solver.output_rate_hz", 1000.0).set("track.duration_s", 4.0)
+        sc = sc.set("track.kick_amplitude_mm", 3.0).set("track.kick_position_m", 5.0)
+        sc = sc.set("solver.rtol", 3e-4 / tighter).set("solver.atol_m", 3e-8 / tighter)
+        r = simulate(sc)
+        assert r.error is None
+        return r.metrics
+
+    m = run(1.0)
     # after the kick: (5 + 10 + 8.17) m at 15 m/s
     assert m["assessment_window_start_s"] == pytest.approx(23.17 / 15.0, abs=0.01)
     assert m["dissipated_window_j"] > 10.0
     assert m["traction_power_w"] > 0.0
     assert m["energy_balance_error"] < 0.01
-    # the stored energy's change matters: left out, the balance misses by ten times more than
-    # with it (measured 0.81 % against 0.003 %; with the linear row blend, before 2026-12-19,
-    # 2.7-4.6 % depending on the table's grid origin, whose round-off the wagon's friction
-    # states followed)
-    w, d, e = m["traction_work_j"], m["dissipated_window_j"], m["stored_energy_change_j"]
-    assert abs(w - d) / d > 0.004
-    assert abs(w - d) > 10.0 * abs(w - d - e)
-    assert w == pytest.approx(d + e, rel=0.01)
     # the drawgear holds the speed: its mean pull forward on the carbody is the running
     # resistance, and with the wagon's momentum nearly steady over the window the rails push
-    # back by as much, so V × that pull is the traction power (measured 0.385 N against
-    # 5.99 W / 15 m/s = 0.399 N: the momentum's small change makes the 4 %)
+    # back by as much, so V × that pull is the traction power (within the momentum's small
+    # change over the window)
     assert m["running_resistance_n"] > 0.0
     assert m["running_resistance_n"] == pytest.approx(m["traction_power_w"] / 15.0, rel=0.1)
+    # ten times tighter tolerances: the balance closes more than ten times better, and the
+    # stored energy's change matters (left out, the balance misses by more than ten times
+    # what is left with it; measured 0.47 J against 0.0021 J)
+    tight = run(10.0)
+    assert tight["energy_balance_error"] < 0.1 * m["energy_balance_error"]
+    w = tight["traction_work_j"]
+    d, e = tight["dissipated_window_j"], tight["stored_energy_change_j"]
+    assert abs(w - d) > 10.0 * abs(w - d - e)
+    assert w == pytest.approx(d + e, rel=1e-3)

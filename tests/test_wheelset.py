@@ -112,6 +112,22 @@ def sprung_cone():
     )
 
 
+def test_the_linear_critical_speed_does_not_depend_on_the_contact_tables_step(sprung_cone):
+    # the rows are looked up at rail level (the centre's shift plus r0·(sin φ − sin φ0)), so
+    # the linearisation's roll moves the lookup across the rows: the blend must be smooth
+    # there, or the eigenvalues see the grid (with the linear row blend this lookup gave
+    # 90.0 / 92.7 / 96.6 km/h at 0.05 / 0.1 / 0.2 mm; measured 96.31 at each, 2026-12-23)
+    from wedgerig.linear import wheelset_critical_speed_kmh
+
+    v = [
+        wheelset_critical_speed_kmh(
+            sprung_cone.set("wheelrail.table_step_mm", step), 85.0, 110.0, tol_kmh=0.02
+        )
+        for step in (0.05, 0.2)
+    ]
+    assert v[0] == pytest.approx(v[1], abs=0.1)
+
+
 def test_linear_critical_speed_eigenvalues_time_domain_and_closed_form(sprung_cone):
     # coned wheels on knife edges, linear creep, springs 100 kN/m and 100 kN·m/rad: the
     # linearised engine (world-axis rotations: the wheelset spins), the growth of the sway
