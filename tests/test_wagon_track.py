@@ -343,10 +343,12 @@ def test_power_to_keep_the_speed_equals_the_dissipation():
     # a locomotive spends to hold the speed. It must equal the dissipation (creep, contact
     # damping, friction) plus the change of the stored energy. What is left is the
     # integrator's energy error, and it shrinks with the tolerances (measured 2026-12-23 with
-    # 1 kHz samples: 0.40 % of the dissipation at the defaults, 0.014 % at tolerances ten
-    # times tighter, 0.010 % at a hundred; with 200 Hz samples the drawgear impulse's
+    # 1 kHz samples: 0.40 % of the dissipation at the defaults, 0.008–0.014 % at tolerances
+    # ten times tighter, 0.010 % at a hundred; with 200 Hz samples the drawgear impulse's
     # trapezoid adds up to 1.2 %, and the 0.003 % quoted before 2026-12-23 was where the
-    # window's ends fell)
+    # window's ends fell). The engine's quadrature of the rails' power gives the same work
+    # without sampling, but with its integrand at the Newton iterate (the momentum's states
+    # take the stage equation's derivative): 0.77 %, 0.115 %, 0.0097 % at the three
     def run(tighter: float):
         sc = load_scenario("wagon-empty-static").set("track.speed_kmh", 54.0)
         sc = sc.set("solver.output_rate_hz", 1000.0).set("track.duration_s", 4.0)
@@ -357,6 +359,10 @@ def test_power_to_keep_the_speed_equals_the_dissipation():
         return r.metrics
 
     m = run(1.0)
+    quadrature = m["traction_work_quadrature_j"]
+    balance = m["dissipated_window_j"] + m["stored_energy_change_j"]
+    assert quadrature == pytest.approx(balance, rel=0.01)
+    assert quadrature == pytest.approx(m["traction_work_j"], rel=0.01)
     # after the kick: (5 + 10 + 8.17) m at 15 m/s
     assert m["assessment_window_start_s"] == pytest.approx(23.17 / 15.0, abs=0.01)
     assert m["dissipated_window_j"] > 10.0
@@ -377,3 +383,4 @@ def test_power_to_keep_the_speed_equals_the_dissipation():
     d, e = tight["dissipated_window_j"], tight["stored_energy_change_j"]
     assert abs(w - d) > 10.0 * abs(w - d - e)
     assert w == pytest.approx(d + e, rel=1e-3)
+    assert tight["traction_work_quadrature_j"] == pytest.approx(d + e, rel=3e-3)

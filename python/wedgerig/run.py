@@ -93,6 +93,7 @@ GLOBAL_CHANNELS = (
     "energy.contact",
     "work.drive",
     "work.dissipated",
+    "work.rails",
 )
 
 

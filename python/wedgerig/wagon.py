@@ -360,6 +360,7 @@ def derive_channels(wagon: Wagon, raw):
         + raw["energy.contact"].to_numpy()
     )
     out["dissipated_j"] = raw["work.dissipated"].to_numpy()
+    out["rail_work_j"] = raw["work.rails"].to_numpy()
     return pd.DataFrame(out)
 
 
@@ -652,15 +653,18 @@ def energy_metrics(data: dict, ch, t0: float, t1: float, kind: str) -> dict:
     """The energy of a wagon rolling at constant speed V on ideal track over [t0, t1]
     (docs/model.md): in the track frame the rails' material runs past at −V, so the work
     they do on the wagon is −V times their push along the track, −V·(ΔP_x − J) (P_x the
-    wagon's momentum along the track in the frame, J the drawgear's impulse on it, whose
-    anchor is at rest in the frame and does no work there; J/Δt is the running resistance the
-    train holds, ``running_resistance_n``): the work a locomotive would do to keep the
-    speed, ``traction_work_j``; it must equal the
-    energy dissipated (creep, contact damping, friction; ``dissipated_window_j``) plus the
-    change of the stored energy (``stored_energy_change_j``), ``energy_balance_error`` the
-    mismatch over the dissipated energy. NaN-free only for constant speed on ideal track
-    (otherwise the rails move under the wheels, and the frame's acceleration works); a lateral
-    kick is allowed, the window starting after it (``assessment_window``)."""
+    wagon's momentum along the track in the frame, J the drawgear's impulse on it, a
+    trapezoid over the samples, whose anchor is at rest in the frame and does no work there;
+    J/Δt is the running resistance the train holds, ``running_resistance_n``): the work a
+    locomotive would do to keep the speed, ``traction_work_j``; it must equal the energy
+    dissipated (creep, contact damping, friction; ``dissipated_window_j``) plus the change of
+    the stored energy (``stored_energy_change_j``), ``energy_balance_error`` the mismatch
+    over the dissipated energy. ``traction_work_quadrature_j`` is the same work from the
+    engine's quadrature of the rails' power (channel ``rail_work_j``): no sampling in it,
+    but its integrand is taken at the Newton iterate, so it closes the balance less well at
+    the default tolerances (docs). NaN-free only for constant speed on ideal track
+    (otherwise the rails move under the wheels, and the frame's acceleration works); a
+    lateral kick is allowed, the window starting after it (``assessment_window``)."""
     tr = data["track"]
     ideal = (
         kind == "ideal"
@@ -688,6 +692,7 @@ def energy_metrics(data: dict, ch, t0: float, t1: float, kind: str) -> dict:
     dt = t1 - t0
     m = {
         "traction_work_j": work,
+        "traction_work_quadrature_j": at("rail_work_j", t1) - at("rail_work_j", t0),
         "dissipated_window_j": diss,
         "stored_energy_change_j": stored,
         "traction_power_w": work / dt,

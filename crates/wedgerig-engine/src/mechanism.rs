@@ -26,6 +26,8 @@ pub const BODY_STATES: usize = 13;
 pub const Q_DRIVE_WORK: usize = 0;
 /// quadrature index of the dissipated energy
 pub const Q_DISSIPATED: usize = 1;
+/// quadrature index of the work the rails' material does on the wheelsets
+pub const Q_RAIL_WORK: usize = 2;
 
 /// Force and moment (about the c.g.) accumulated on a body, world axes.
 #[derive(Clone, Copy, Debug, Default)]
@@ -664,6 +666,12 @@ impl Mechanism {
             + self.wheelrails.iter().map(|w| w.dissipation).sum::<f64>()
     }
 
+    /// Power the rails' material delivers to the wheelsets through the wheel–rail contact
+    /// forces (W; [`WheelRailForces::rail_power`]).
+    pub fn rail_power(&self) -> f64 {
+        self.wheelrails.iter().map(|w| w.rail_power).sum()
+    }
+
     /// Keeps the anchors proposed by the last evaluation (the final Newton iterate of the step
     /// just taken, which agrees with the accepted state to within the Newton tolerance), to be
     /// installed by [`Mechanism::accept_step`] once the step's output is written.
@@ -856,7 +864,7 @@ impl OdeProblem for Mechanism {
     }
 
     fn n_quadratures(&self) -> usize {
-        2
+        3
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64], dq: &mut [f64]) {
@@ -879,6 +887,7 @@ impl OdeProblem for Mechanism {
         // stage 5: powers for the energy balance
         dq[Q_DRIVE_WORK] = self.drive_power();
         dq[Q_DISSIPATED] = self.dissipated_power();
+        dq[Q_RAIL_WORK] = self.rail_power();
     }
 
     fn sparsity(&self) -> Sparsity {

@@ -4,7 +4,7 @@ use nalgebra::UnitQuaternion;
 
 use crate::contact::ContactMode;
 use crate::math::rotation_vector;
-use crate::mechanism::{Mechanism, Q_DISSIPATED, Q_DRIVE_WORK};
+use crate::mechanism::{Mechanism, Q_DISSIPATED, Q_DRIVE_WORK, Q_RAIL_WORK};
 
 /// Channels of every body, in order, after the body name and a dot. Positions of the c.g. (m),
 /// rotation vector from the initial orientation (rad), velocity (m/s), angular velocity
@@ -46,14 +46,16 @@ pub const WHEELRAIL_POINT_CHANNELS: [&str; 11] = [
 pub const WHEELRAIL_CHANNEL_COUNT: usize = 9 + 4 * WHEELRAIL_POINT_CHANNELS.len();
 
 /// Global channels (J): kinetic and gravitational energy of the free bodies, elastic energy of
-/// springs and contacts, work done by driven bodies, energy dissipated by contacts.
-pub const GLOBAL_CHANNELS: [&str; 6] = [
+/// springs and contacts, work done by driven bodies, energy dissipated by contacts, work
+/// done by the rails' material on the wheelsets.
+pub const GLOBAL_CHANNELS: [&str; 7] = [
     "energy.kinetic",
     "energy.gravity",
     "energy.spring",
     "energy.contact",
     "work.drive",
     "work.dissipated",
+    "work.rails",
 ];
 
 /// All channel names of a mechanism, in sample order.
@@ -309,7 +311,7 @@ fn wheelrail_row(w: &crate::wheelrail::WheelRailForces) -> [f64; WHEELRAIL_CHANN
     row
 }
 
-fn global_row(m: &Mechanism, q: &[f64]) -> [f64; 6] {
+fn global_row(m: &Mechanism, q: &[f64]) -> [f64; 7] {
     let spring_energy: f64 = m.springs.iter().map(|s| s.energy).sum();
     let contact_energy: f64 = m.contacts.iter().map(|c| c.energy).sum::<f64>()
         + m.wheelrails.iter().map(|w| w.energy).sum::<f64>();
@@ -320,6 +322,7 @@ fn global_row(m: &Mechanism, q: &[f64]) -> [f64; 6] {
         contact_energy,
         q[Q_DRIVE_WORK],
         q[Q_DISSIPATED],
+        q[Q_RAIL_WORK],
     ]
 }
 

@@ -207,7 +207,7 @@ fn at_the_balancing_speed_the_cant_carries_the_centripetal_force() {
     // α_F × r = 0 in a steady curve)
     let mut mech = mech;
     let y = mech.initial_state();
-    let (mut dy, mut dq) = (vec![0.0; y.len()], vec![0.0; 2]);
+    let (mut dy, mut dq) = (vec![0.0; y.len()], vec![0.0; mech.n_quadratures()]);
     use wedgerig_engine::integrator::OdeProblem;
     mech.rhs(0.0, &y, &mut dy, &mut dq);
     assert!(dy[7..13].iter().all(|a| a.abs() < 1e-9), "{:?}", &dy[7..13]);

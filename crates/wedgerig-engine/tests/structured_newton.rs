@@ -111,7 +111,7 @@ fn the_structured_jacobian_equals_the_dense_difference_quotient() {
         .collect::<Vec<_>>();
     let dense = dense_difference_jacobian(&mut mech, 0.0, &y, &scale);
     let mut f0 = vec![0.0; n];
-    let mut q = vec![0.0; 2];
+    let mut q = vec![0.0; mech.n_quadratures()];
     mech.rhs(0.0, &y, &mut f0, &mut q);
     // the contacts are closed and stick, so friction terms are in the Jacobian
     let closed = mech
@@ -179,7 +179,7 @@ fn the_jacobian_cost_does_not_grow_with_the_number_of_bodies() {
         let mut mech = Mechanism::new(m);
         let y = mech.initial_state();
         let n = mech.dim();
-        let (mut f0, mut q) = (vec![0.0; n], vec![0.0; 2]);
+        let (mut f0, mut q) = (vec![0.0; n], vec![0.0; mech.n_quadratures()]);
         mech.rhs(0.0, &y, &mut f0, &mut q);
         let scale = vec![1e-8; n];
         let mut jac = BlockMatrix::new(&mech.sparsity());
@@ -195,7 +195,7 @@ fn the_cpr_coloured_jacobian_agrees_and_needs_more_colours_on_a_chain() {
     let y = mech.initial_state();
     let n = mech.dim();
     let scale = vec![1e-8; n];
-    let (mut f0, mut q) = (vec![0.0; n], vec![0.0; 2]);
+    let (mut f0, mut q) = (vec![0.0; n], vec![0.0; mech.n_quadratures()]);
     mech.rhs(0.0, &y, &mut f0, &mut q);
     let mut structured = BlockMatrix::new(&mech.sparsity());
     mech.structured_jacobian(0.0, &y, &f0, &scale, &mut structured);

@@ -191,7 +191,7 @@ fn the_structured_jacobian_of_a_rolling_wheelset_equals_the_dense_one() {
     let y = mech.initial_state();
     let n = mech.dim();
     let scale: Vec<f64> = mech.tolerance_scale().iter().map(|s| s * 1e-8).collect();
-    let (mut f0, mut f1, mut q) = (vec![0.0; n], vec![0.0; n], vec![0.0; 2]);
+    let (mut f0, mut f1, mut q) = (vec![0.0; n], vec![0.0; n], vec![0.0; mech.n_quadratures()]);
     mech.rhs(0.0, &y, &mut f0, &mut q);
     let mut dense = vec![0.0; n * n];
     let mut yp = y.clone();

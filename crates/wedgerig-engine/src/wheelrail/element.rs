@@ -533,6 +533,12 @@ pub struct WheelRailForces {
     pub energy: f64,
     /// power dissipated by creep and normal damping (W)
     pub dissipation: f64,
+    /// power the rails' material delivers to the wheelset through the contact forces (W):
+    /// the forces' power against the material's rigid motion relative to the rail body
+    /// (−V along x, and on a curve the turn `rail_spin`); on tangent track −V·ΣF_x. It is
+    /// the work a locomotive supplies to hold the speed, what the energy balance of a
+    /// wagon at constant speed sets against the dissipation
+    pub rail_power: f64,
 }
 
 impl WheelRailForces {
@@ -761,6 +767,10 @@ impl WheelRail {
             out.rail_shift[side] = y + r0 * (axle.z - roll0.sin());
             *gradient = 1.0 - r0 * roll0.cos() * droll0;
         }
+        // the rails' material velocity at the local origin: its motion is rigid, so the
+        // power of a point's force and moment against it is F·u(0) + M₀·Ω
+        let material_at_origin =
+            m.rail_spin.cross(&m.spin_origin) - frame.vector_in(&(speed * Vector3::x()));
         let blends = out.rail_shift.map(|y| self.table.blend(y));
         out.outside = blends.iter().any(|b| b.outside);
         for k in 0..4 {
@@ -820,6 +830,7 @@ impl WheelRail {
                 force += push;
                 moment_at_origin += c.cross(&push) - axle.cross(&Vector3::z()) * (dudy * r0);
             }
+            out.rail_power += force.dot(&material_at_origin) + moment_at_origin.dot(&m.rail_spin);
             // a second point present in one row only fades in over the step: report its
             // geometry as that row's, its forces weighted
             let scale = 1.0 / total;
@@ -1532,27 +1543,32 @@ mod tests {
 
     #[test]
     fn the_power_of_the_contact_forces_is_the_energy_rate_less_the_creep_dissipation() {
-        // for any motion of the wheelset (v, ω) over rails whose material runs at −V x̂ in the
-        // track frame, the work rate of the contact forces on the wheelset and on the rails'
-        // material, F·v + M·ω + V·F_x, is −dU/dt − D: the normal forces derive from the
-        // blended energy U and the creep forces dissipate D = −Σ F_t·slip ≥ 0. A force out of
-        // the gradient, a slip taken at the wrong point or a moment about the wrong centre
-        // breaks it at the first order (the roll couple missing: 3.4 W of 8.9e4 W, rolled case)
+        // for any motion of the wheelset (v, ω) over rails whose material runs at −V x̂ (and
+        // on a curve turns at Ω = V/R about the track frame's origin) past the rail body, the
+        // work rate of the contact forces on the wheelset less the rails' material's,
+        // F·v + M·ω − P_rails, is −dU/dt − D: the normal forces derive from the blended
+        // energy U and the creep forces dissipate D = −Σ F_t·slip ≥ 0. A force out of the
+        // gradient, a slip taken at the wrong point or a moment about the wrong centre
+        // breaks it at the first order (the roll couple missing: 3.4 W of 8.9e4 W, rolled
+        // case); on tangent track P_rails is −V·ΣF_x
         let rail = BodyKinematics::at_rest(Pose::identity());
         for table in [cone_table(), kinked_table()] {
             let f = WheelRail {
                 table,
                 ..element(CreepLaw::Linear)
             };
-            for (y, yaw, theta, speed) in [
-                (1.23e-3, 0.0, 0.0, 0.0),
-                (2.6e-3, 0.0, -3e-3, 0.0),
-                (2.0e-3, 1e-3, -2e-3, 0.0),
-                (2.0e-3, 1e-3, -2e-3, 10.0),
-                (2.0e-3, 0.0, 0.0, 10.0),
+            for (y, yaw, theta, speed, radius) in [
+                (1.23e-3, 0.0, 0.0, 0.0, f64::INFINITY),
+                (2.6e-3, 0.0, -3e-3, 0.0, f64::INFINITY),
+                (2.0e-3, 1e-3, -2e-3, 0.0, f64::INFINITY),
+                (2.0e-3, 1e-3, -2e-3, 10.0, f64::INFINITY),
+                (2.0e-3, 0.0, 0.0, 10.0, f64::INFINITY),
+                (2.0e-3, 0.0, -2e-3, 10.0, 300.0),
             ] {
+                let spin = Vector3::z() * (speed / radius);
+                let eval = |k: &BodyKinematics| f.forces_on_track(k, &rail, speed, None, 0.0, spin);
                 let level = wheelset(y, 1e-4, yaw, Vector3::zeros(), 0.0);
-                let pivot = f.forces(&level, &rail, 0.0).points[0].point;
+                let pivot = eval(&level).points[0].point;
                 let k0 = rolled_about(&level, pivot, theta);
                 let v = Vector3::new(0.01, 0.02, -0.003);
                 let w =
@@ -1568,7 +1584,7 @@ mod tests {
                         w,
                     )
                 };
-                let out = f.forces(&at(0.0), &rail, speed);
+                let out = eval(&at(0.0));
                 let c = k0.pose.position;
                 let force: Vector3<f64> = out.points.iter().map(|p| p.force).sum();
                 let moment: Vector3<f64> = out
@@ -1578,10 +1594,8 @@ mod tests {
                     .sum();
                 // the energy rate by central differences along the motion
                 let h = 1e-7;
-                let dudt = (f.forces(&at(h), &rail, speed).energy
-                    - f.forces(&at(-h), &rail, speed).energy)
-                    / (2.0 * h);
-                let power = force.dot(&v) + moment.dot(&w) + speed * force.x;
+                let dudt = (eval(&at(h)).energy - eval(&at(-h)).energy) / (2.0 * h);
+                let power = force.dot(&v) + moment.dot(&w) - out.rail_power;
                 let scale = out.dissipation.abs() + dudt.abs();
                 // U does not see the yaw moment of the normal forces about a yawed contact's
                 // lead (bounded by 7.3e-5·ΣN N·m in the gradient test above): its power
@@ -1596,9 +1610,16 @@ mod tests {
                 assert!(out.dissipation >= 0.0);
                 assert!(
                     (power + dudt + out.dissipation).abs() < 1e-6 * scale + lead,
-                    "y {y} yaw {yaw} θ {theta} V {speed}: P {power} vs −dU/dt − D {}",
+                    "y {y} yaw {yaw} θ {theta} V {speed} R {radius}: P {power} vs −dU/dt − D {}",
                     -dudt - out.dissipation
                 );
+                if radius.is_infinite() {
+                    let tangent = -speed * force.x;
+                    assert!((out.rail_power - tangent).abs() <= 1e-9 * (1.0 + tangent.abs()));
+                } else {
+                    // on the curve the material's turn does work too: Ω·(M_z − y·F_x)
+                    assert!((out.rail_power + speed * force.x).abs() > 1e-3);
+                }
             }
         }
     }
