@@ -158,7 +158,7 @@ def test_a_serialized_fmu_state_resumes_in_another_instance(baseline, baseline_f
     assert not np.array_equal(got, np.zeros_like(got))
     # bytes of another FMU are refused
     with pytest.raises(FMICallException):
-        b.slave.deSerializeFMUstate(data.replace(b"wedgerig-fmu-state 1", b"wedgerig-fmu-state 9"))
+        b.slave.deSerializeFMUstate(data.replace(b"wedgerig-fmu-state 2", b"wedgerig-fmu-state 9"))
     for s in (a, b):
         s.close()
 

@@ -602,6 +602,12 @@ impl Simulator {
         &self.mech
     }
 
+    /// every quadrature so far (J; indexed by [`crate::mechanism::Q_DRIVE_WORK`] and its
+    /// siblings): what [`Simulator::restore`] takes back
+    pub fn quadratures(&self) -> &[f64] {
+        self.integ.quadratures()
+    }
+
     /// [work done by driven bodies, energy dissipated] so far (J)
     pub fn work(&self) -> [f64; 2] {
         let q = self.integ.quadratures();

@@ -15,7 +15,7 @@ use wedgerig_engine::{Body, Driver, Model, Motion, Pose, Simulator, SolverSettin
 use wedgerig_suspension::Params;
 
 /// `"format"` of a serialized FMU state
-pub const STATE_FORMAT: &str = "wedgerig-fmu-state 1";
+pub const STATE_FORMAT: &str = "wedgerig-fmu-state 2";
 
 /// number of real inputs (13 per host body)
 pub const N_INPUTS: usize = 13 * HOST_BODIES.len();
@@ -551,7 +551,7 @@ impl Instance {
                 .iter()
                 .map(|a| [a.x, a.y, a.z])
                 .collect();
-            json!({"time": sim.time(), "y": sim.state(), "q": sim.work(),
+            json!({"time": sim.time(), "y": sim.state(), "q": sim.quadratures(),
                    "anchors": anchors, "step": sim.proposed_step()})
         });
         let phase = match run.phase {
@@ -660,12 +660,13 @@ impl Instance {
             let (model, _) = self.suspension.build(&params, &run.parameters, 0.0);
             let mut sim = saved.simulator(model, &host)?;
             let y = e.array("y").map_err(bad)?.len();
+            let q = e.array("q").map_err(bad)?.len();
             let anchors = vectors(e.get("anchors").map_err(bad)?)
                 .ok_or_else(|| usage("serialized FMU state: bad anchors"))?;
             sim.restore(
                 e.f64("time").map_err(bad)?,
                 &e.numbers("y", y).map_err(bad)?,
-                &e.numbers("q", 2).map_err(bad)?,
+                &e.numbers("q", q).map_err(bad)?,
                 &anchors,
                 e.f64("step").map_err(bad)?,
             )
