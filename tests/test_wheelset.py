@@ -268,7 +268,8 @@ def test_a_loaded_wheelset_pushed_onto_its_flange_balances_the_push_without_chat
     # three rows that span S1002's flange-root jump, rings at 162 Hz by ±1 µm and ±0.7–2 % of
     # Q without growing over 8 s (0.1 % with the linear blend; docs, "open"); with the
     # rail-level lookup (2026-12-23) it stands at 6.275 mm and rings by 0.02 %, but a 0.05 mm
-    # table puts it at 6.253 mm, where it rings by 1 %: where it stands among the rows decides
+    # table puts it at 6.253 mm, where it rings by 1 %: where it stands among the rows decides,
+    # and the integration (0.1 ms steps or ten times tighter tolerances take it away)
     sc = load_scenario("wheelset-s1002")
     for key, value in {
         "track.speed_kmh": 5.0,
