@@ -239,3 +239,29 @@ def test_the_warp_study_pairs_each_parameter_sets_warp_restraint_with_its_bracke
     assert df.loc["α 30", "settles_above_onset_kmh"] == "60"
     assert (tmp_path / "critical_vs_warp.png").stat().st_size > 0
     assert (tmp_path / "critical_vs_warp.csv").is_file()
+
+
+def test_constant_contact_side_bearings_hold_the_empty_wagon_where_gap_bearings_let_it_hunt():
+    # the empty wagon at a constant 50 km/h after the 6 mm kick, 8 s (a case of the studies
+    # wagon-empty-speed-sweep and …-ccsb): with the default gap side bearings, which never
+    # touch in the cycle, the kick starts the flange-to-flange cycle (measured 2026-12-23:
+    # ±6.1 mm, growth ≈ 0); with constant-contact bearings, whose friction adds a yaw moment
+    # against the bogie's turn, the sway dies out (0.76 mm at the last window, −0.26 /s).
+    # Their decreasing-speed readings: 28.7 against 61.6 km/h (docs)
+    base = load_scenario("wagon-empty-critical-speed").replace(
+        {
+            "track.speed_kmh": 50.0,
+            "track.acceleration_m_per_s2": 0.0,
+            "track.ramp_duration_s": 0.0,
+            "track.duration_s": 8.0,
+            "hunting.threshold_mm": 0.5,
+        }
+    )
+    gap = simulate(base)
+    ccsb = simulate(base.set("wagon.side_bearing_type", "constant-contact"))
+    assert gap.error is None and ccsb.error is None
+    assert gap.metrics["hunting"] == 1
+    assert gap.metrics["hunting_amplitude_m"] > 5e-3
+    assert ccsb.metrics["hunting"] == 0
+    assert ccsb.metrics["hunting_amplitude_m"] < 2e-3
+    assert ccsb.metrics["hunting_growth_rate_per_s"] < -0.03
