@@ -1463,6 +1463,17 @@ mod tests {
         )
     }
 
+    // the contact forces' resultant on the wheelset: force (N) and moment about `c` (N·m)
+    fn resultant(out: &WheelRailForces, c: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        let force = out.points.iter().map(|p| p.force).sum();
+        let moment = out
+            .points
+            .iter()
+            .map(|p| (p.point - c).cross(&p.force) + p.moment)
+            .sum();
+        (force, moment)
+    }
+
     // the elastic part of the contact forces at rest is −∇U of the blended energy U: each
     // of the six rigid-body displacements (translations, rotations about the centre) against
     // the central difference of U, in N and N·m, as (hand, got, scale)
@@ -1470,12 +1481,7 @@ mod tests {
         let rail = BodyKinematics::at_rest(Pose::identity());
         let out = f.forces(k, &rail, 0.0);
         let c = k.pose.position;
-        let force: Vector3<f64> = out.points.iter().map(|p| p.force).sum();
-        let moment: Vector3<f64> = out
-            .points
-            .iter()
-            .map(|p| (p.point - c).cross(&p.force) + p.moment)
-            .sum();
+        let (force, moment) = resultant(&out, c);
         let scale = out.points.iter().map(|p| p.normal).sum::<f64>();
         let energy = |d: Vector3<f64>, r: Vector3<f64>| {
             let q = UnitQuaternion::from_scaled_axis(r);
@@ -1585,13 +1591,7 @@ mod tests {
                     )
                 };
                 let out = eval(&at(0.0));
-                let c = k0.pose.position;
-                let force: Vector3<f64> = out.points.iter().map(|p| p.force).sum();
-                let moment: Vector3<f64> = out
-                    .points
-                    .iter()
-                    .map(|p| (p.point - c).cross(&p.force) + p.moment)
-                    .sum();
+                let (force, moment) = resultant(&out, k0.pose.position);
                 // the energy rate by central differences along the motion
                 let h = 1e-7;
                 let dudt = (eval(&at(h)).energy - eval(&at(-h)).energy) / (2.0 * h);
