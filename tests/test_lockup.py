@@ -15,6 +15,7 @@ from wedgerig.lockup import (
     locked,
     lockup_metrics,
     periodic_edges,
+    slid_distance_m,
     stick_shares,
 )
 
@@ -28,6 +29,22 @@ def test_face_stick_counts_closed_points_only():
     s = face_stick(modes)
     assert s[0] == pytest.approx(2 / 3)
     assert np.isnan(s[1])
+
+
+def test_slid_distance_is_the_integral_of_the_slip_speed():
+    # 2 mm/s over [0.25, 0.75] s -> 1 mm, with the window's ends between samples
+    t = np.linspace(0.0, 1.0, 11)
+    assert slid_distance_m(t, np.full_like(t, 2e-3), 0.25, 0.75) == pytest.approx(1e-3)
+    # a linear speed 0 -> 4 mm/s over 1 s: the trapezoid is exact, 2 mm; over [0.5, 1], 1.5 mm
+    v = 4e-3 * t
+    assert slid_distance_m(t, v, 0.0, 1.0) == pytest.approx(2e-3)
+    assert slid_distance_m(t, v, 0.5, 1.0) == pytest.approx(1.5e-3)
+    # NaN samples count 0; a window outside the samples, or shapes that differ, raise
+    assert slid_distance_m(t, np.full_like(t, np.nan), 0.0, 1.0) == 0.0
+    with pytest.raises(ValueError, match="outside"):
+        slid_distance_m(t, v, 0.5, 1.5)
+    with pytest.raises(ValueError, match="same shape"):
+        slid_distance_m(t, v[:-1], 0.0, 1.0)
 
 
 def test_stick_share_of_a_known_duty_cycle():

@@ -465,3 +465,40 @@ def test_a_wagon_study_over_a_parameter_and_the_speed_draws_one_line_per_paramet
         "preload 30 kN": 67.5,
     }
     assert all(len(g[0]) == 11 and not any(g[2]) for g in drawn.values())
+
+
+def test_a_wagon_study_over_an_event_amplitude_draws_its_lockup_map(tmp_path, monkeypatch):
+    # the twist lock-up study sweeps three friction sets and the twist: its picture is the
+    # lock-up map (lockup_<base>.png), one line per friction set with its four amplitudes in
+    # order, not the hunting plot. Fake finished cases whose metrics say their amplitude
+    import wedgerig.plots
+
+    s = load_study("wagon-empty-twist-lockup")
+    for c in s.cases:
+        folder = tmp_path / "cases" / c.id
+        folder.mkdir(parents=True)
+        a = c.values["track.twist_mm"]
+        m = {"wheel_unloading_max": 0.05 * a, "wedges_locked": 8 if a < 2 else 0}
+        (folder / "metrics.json").write_text(json.dumps(m))
+    drawn = {}
+
+    def capture(groups, path, title, xlabel):
+        drawn.update(groups)
+        drawn["xlabel"] = xlabel
+        return Path(path)
+
+    monkeypatch.setattr(wedgerig.plots, "plot_lockup_vs_amplitude", capture)
+    path = study._plot_overlay_base(s, tmp_path, {c.id for c in s.cases}, "wagon-empty-twist")
+    assert path.name == "lockup_wagon-empty-twist.png"
+    assert drawn.pop("xlabel") == "twist, mm"
+    assert set(drawn) == {
+        "Table 3 friction",
+        "high friction (0.8 / 2.0)",
+        "columns held (0.30 / 2.0)",
+    }
+    for rows in drawn.values():
+        amps = sorted(r["amplitude_mm"] for r in rows)
+        assert amps == [0.5, 1.0, 2.0, 4.0]
+        assert all(
+            r["wheel_unloading_max"] == pytest.approx(0.05 * r["amplitude_mm"]) for r in rows
+        )

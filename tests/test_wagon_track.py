@@ -188,18 +188,66 @@ def test_wedge_friction_stiffens_the_twist(plateau):
     assert shares["default"] > 0.5 and shares["high"] > 0.5
 
 
-def test_column_friction_with_the_wedging_kept_locks_every_wedge_over_the_twist():
-    # lock-up by friction: the column faces held (μ_s 2.0) and the sloped faces at 0.30 / 0.25,
-    # far from cot α = 1 where the wedging vanishes, so the columns stay pressed: all eight
-    # wedges stick on both faces through the twist (≥ 95 %) and the stiffer suspension
-    # unloads the wheels more than the paper's friction does (measured 2026-12-23: 0.127
-    # against 0.089, 8 against 6 locked). The "high-friction" twist (μ_b 0.8) locks fewer:
-    # its sloped faces take over the wedging (docs)
-    locked = simulate("wagon-empty-twist-locked").metrics
+def test_each_bogies_lockup_window_is_the_event_under_it():
+    # hand numbers at constant speed V: bogie k's window opens when its leading axle (x_lead)
+    # reaches the event's start s0, t = (s0 − x_lead)/V, and closes EVENT_TAIL_S after its
+    # trailing axle has left the event's end s1, t = (s1 − x_trail)/V + EVENT_TAIL_S
+    from types import SimpleNamespace
+
+    from wedgerig.wagon import EVENT_TAIL_S, bogie_event_windows
+
+    data = load_scenario("wagon-empty-dip").data
+    axles = (8.2, 6.4, -6.4, -8.2)
+    wagon = SimpleNamespace(
+        wheelsets=[SimpleNamespace(axle=(x, 0.0, 0.0)) for x in axles], bogies=[0, 0]
+    )
+    tr = data["track"]
+    v = tr["speed_kmh"] / 3.6
+    s0, s1 = tr["dip_position_m"], tr["dip_position_m"] + tr["dip_length_m"]
+    t = np.linspace(0.0, 10.0, 10_001)
+    windows = bogie_event_windows(wagon, data, t)
+    for (a, b), (lead, trail) in zip(windows, [axles[:2], axles[2:]], strict=True):
+        assert a == pytest.approx((s0 - lead) / v, abs=1e-9)
+        assert b == pytest.approx((s1 - trail) / v + EVENT_TAIL_S, abs=1e-9)
+    # no event, no windows
+    flat = {**data, "track": {**tr, "dip_mm": 0.0, "twist_mm": 0.0}}
+    assert bogie_event_windows(wagon, flat, t) is None
+
+
+def test_a_small_twist_locks_the_wedges_and_a_large_one_makes_them_slide():
+    # lock-up is the input against the friction: at the paper's friction a 0.5 mm twist leaves
+    # every wedge stuck on both faces through its bogie's passage (≥ 95 %), the faces sliding
+    # under 0.1 mm, while over a 4 mm twist the columns slide and at most a few wedges count
+    # as locked (measured 2026-12-23: 8 locked and 0.068 mm; 2 and 1.16 mm); the slid
+    # distance grows with the twist
+    small = simulate(load_scenario("wagon-empty-twist").set("track.twist_mm", 0.5)).metrics
+    mid = simulate("wagon-empty-twist").metrics
+    large = simulate(load_scenario("wagon-empty-twist").set("track.twist_mm", 4.0)).metrics
+    assert small["wedges_locked"] == 8
+    assert large["wedges_locked"] <= 4
+    slid = [m["wedge_column_slip_mm_max"] for m in (small, mid, large)]
+    assert slid[0] < 0.1 < slid[1] < slid[2]
+    assert small["wedge_slope_slip_mm_max"] < 0.1
+    # the stiffer the stuck suspension the less a large twist costs against a small one:
+    # ΔQ/Q grows with the twist, but less than in proportion
+    du = [m["wheel_unloading_max"] for m in (small, mid, large)]
+    assert du[0] < du[1] < du[2] < 8 * du[0]
+
+
+def test_columns_held_by_friction_leave_the_sloped_faces_the_twists_stroke():
+    # the column faces held (μ_s 2.0) with the sloped faces at 0.30 / 0.25, far from
+    # cot α = 1 (the wedging kept): through the 2 mm twist the columns slide almost nothing
+    # while at the paper's friction they slide a good part of a millimetre, the sloped faces
+    # take the stroke instead, and the stiffer suspension unloads the wheels more (measured
+    # 2026-12-23: columns 0.017 against 0.57 mm, sloped 0.37 against 0.14 mm, ΔQ/Q 0.127
+    # against 0.089). The stick-share detector counts 3 of 8 wedges locked here (2 at the
+    # paper's friction): the sloped faces stick ≥ 95 % of the time yet slide 0.2–0.4 mm in
+    # the rest (docs)
+    held = simulate("wagon-empty-twist-columns-held").metrics
     paper = simulate("wagon-empty-twist").metrics
-    assert locked["wedges_locked"] == 8
-    assert paper["wedges_locked"] < 8
-    assert locked["wheel_unloading_max"] > 1.2 * paper["wheel_unloading_max"]
+    assert held["wedge_column_slip_mm_max"] < 0.1 * paper["wedge_column_slip_mm_max"]
+    assert held["wedge_slope_slip_mm_max"] > paper["wedge_slope_slip_mm_max"]
+    assert held["wheel_unloading_max"] > 1.2 * paper["wheel_unloading_max"]
 
 
 # ---------------------------------------------------------------- ride and safety

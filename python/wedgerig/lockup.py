@@ -84,6 +84,22 @@ def stick_shares(t, stick, edges) -> np.ndarray:
     return out
 
 
+def slid_distance_m(t, slip_m_s, a: float, b: float) -> float:
+    """How far a contact (or a face's mean point) slid over [a, b] (m): the time integral of
+    its slip speed (the engine's ``.slip`` channel, ≥ 0; 0 while stuck or open), trapezoidal
+    on the samples with the ends interpolated."""
+    t = np.asarray(t, dtype=float)
+    v = np.nan_to_num(np.asarray(slip_m_s, dtype=float), nan=0.0)
+    if t.shape != v.shape:
+        raise ValueError(f"t and slip_m_s must have the same shape, got {t.shape}, {v.shape}")
+    if not (b > a) or a < t[0] - 1e-12 or b > t[-1] + 1e-12:
+        raise ValueError(f"[{a:.6g}, {b:.6g}] s is empty or outside [{t[0]:.6g}, {t[-1]:.6g}] s")
+    inner = (t > a) & (t < b)
+    tt = np.concatenate([[a], t[inner], [b]])
+    vv = np.concatenate([[np.interp(a, t, v)], v[inner], [np.interp(b, t, v)]])
+    return float(np.sum(0.5 * (vv[1:] + vv[:-1]) * np.diff(tt)))
+
+
 def locked(column_shares, slope_shares, threshold: float = LOCK_THRESHOLD) -> np.ndarray:
     """Per cycle whether the wedge locked: both faces stuck for at least ``threshold`` of it."""
     if not 0.0 < threshold <= 1.0:

@@ -534,6 +534,38 @@ def plot_ride_vs_speed(groups: dict[str, list[dict]], path_png: str | Path, titl
     return _save(fig, path_png)
 
 
+def plot_lockup_vs_amplitude(
+    groups: dict[str, list[dict]], path_png: str | Path, title: str, xlabel: str
+) -> Path:
+    """The wedges' lock-up on the wagon against a track event's amplitude (a twist or dip),
+    one line per group (e.g. a friction set): each group's rows are dicts with
+    ``amplitude_mm`` and the metrics ``wheel_unloading_max``, ``wedges_locked``,
+    ``wedge_column_slip_mm_max`` and ``wedge_slope_slip_mm_max`` (docs/model.md, "Lock-up
+    on the wagon"). Four panels: ΔQ/Q, the wedges counted locked (both faces stuck ≥ 95 % of
+    their bogie's window), and the most any wedge's column and sloped face slid."""
+    fig = _figure(FIGSIZE["loops"])
+    axes = _subplots(fig, 2, 2)
+    panels = (
+        ("wheel_unloading_max", "wheel unloading ΔQ/Q (max)"),
+        ("wedges_locked", "wedges locked (of 8)"),
+        ("wedge_column_slip_mm_max", "column face slid, mm (most of any wedge)"),
+        ("wedge_slope_slip_mm_max", "sloped face slid, mm (most of any wedge)"),
+    )
+    for label, rows in groups.items():
+        rows = sorted(rows, key=lambda r: r["amplitude_mm"])
+        x = np.array([r["amplitude_mm"] for r in rows], float)
+        for ax, (key, _) in zip(axes.flat, panels, strict=True):
+            y = np.array([r.get(key, np.nan) for r in rows], float)
+            ax.plot(x, y, "o-", lw=0.8, ms=3, label=label)
+    for ax, (_, name) in zip(axes.flat, panels, strict=True):
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(name)
+        ax.grid(True, lw=0.4, alpha=0.6)
+    axes[0, 0].legend(fontsize="x-small")
+    fig.suptitle(title)
+    return _save(fig, path_png)
+
+
 def plot_critical_vs_warp(df, path_png: str | Path) -> Path:
     """The wagon's critical speed against the rig's warp restraint, one point per parameter set
     (``critical.warp_study``): the constant-speed bracket as a bar from the highest settling

@@ -1107,6 +1107,8 @@ def _plot_overlay_base(study: Study, out: Path, ok: set[str], base: str) -> Path
             return None
         if mine[0].scenario.data["track"]["irregularity"] != "none":
             return _plot_ride_base(study, out, base)
+        if any(k in EVENT_AMPLITUDES for c in mine for k in c.values):
+            return _plot_lockup_base(study, out, base)
         return _plot_hunting_base(study, out, base, ok)
     if mine and mine[0].scenario.data["assembly"] != "rig":
         return None
@@ -1163,6 +1165,38 @@ def _plot_ride_base(study: Study, out: Path, base: str) -> Path | None:
     if not groups:
         return None
     return plot_ride_vs_speed(groups, out / f"ride_{_base_name(base)}.png", study.title)
+
+
+#: the swept keys that make a wagon study a lock-up map (``lockup_<base>.png``)
+EVENT_AMPLITUDES = ("track.twist_mm", "track.dip_mm")
+
+
+def _plot_lockup_base(study: Study, out: Path, base: str) -> Path | None:
+    """``lockup_<base>.png`` of a wagon base whose study sweeps a twist's or dip's amplitude
+    (``EVENT_AMPLITUDES``): the wheel unloading, the wedges locked and how far the column and
+    sloped faces slid, against the amplitude, one line per combination of the other swept
+    values (e.g. a friction set; ``plots.plot_lockup_vs_amplitude``); None without finished
+    cases."""
+    from .plots import plot_lockup_vs_amplitude
+
+    groups: dict[str, list[dict]] = {}
+    xlabel = ""
+    for case in study.cases:
+        f = out / "cases" / case.id / "metrics.json"
+        key = next((k for k in EVENT_AMPLITUDES if k in case.values), None)
+        if case.base != base or key is None or not f.is_file():
+            continue
+        xlabel = key.split(".")[-1].replace("_mm", ", mm")
+        m = json.loads(f.read_text())
+        parts = [p for p in case.label.split(", ") if not p.startswith(key.split(".")[-1] + "=")]
+        groups.setdefault(", ".join(parts) or base, []).append(
+            {"amplitude_mm": case.values[key], **m}
+        )
+    if not groups:
+        return None
+    return plot_lockup_vs_amplitude(
+        groups, out / f"lockup_{_base_name(base)}.png", f"{study.title}: {base}", xlabel
+    )
 
 
 def _plot_hunting_base(study: Study, out: Path, base: str, ok: set[str]) -> Path | None:

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _engine
-from .lockup import FACES, face_stick
+from .lockup import FACES, MODE_SLIP, face_stick
 from .templates.bogie import Bogie, add_bogie, static_deflection_m
 from .templates.carbody import Carbody, CarbodyParams, add_carbody
 from .templates.side_frame import SideFrameParams
@@ -259,8 +259,9 @@ def _wheels(wagon: Wagon) -> list[tuple[str, str]]:
     return [(w.element, side) for w in wagon.wheelsets for side in ("l", "r")]
 
 
-#: what each wedge face point contributes: its mode (lock-up), normal force and force vector
-FACE_CHANNELS = ("mode", "fn", "fx", "fy", "fz")
+#: what each wedge face point contributes: its mode and slip speed (lock-up), normal force and
+#: force vector
+FACE_CHANNELS = ("mode", "slip", "fn", "fx", "fy", "fz")
 
 
 def required_channels(wagon: Wagon) -> list[str]:
@@ -339,6 +340,14 @@ def derive_channels(wagon: Wagon, raw):
                 name = f"{w.replace('.', '_')}_{f}"
                 modes = [raw[f"{c}.mode"].to_numpy() for c in faces[f]]
                 out[f"{name}_stick"] = face_stick(modes)
+                # the face's slip speed: the mean over its points of their tangential speed
+                # while they slip (a stuck point's is its stick spring's elastic motion, an
+                # open point's 0)
+                sliding = [
+                    np.where(np.abs(mode - MODE_SLIP) < 0.5, raw[f"{c}.slip"].to_numpy(), 0.0)
+                    for c, mode in zip(faces[f], modes, strict=True)
+                ]
+                out[f"{name}_slip_m_s"] = sum(sliding) / len(sliding)
                 normal = sum(raw[f"{c}.fn"].to_numpy() for c in faces[f])
                 resultant = [sum(raw[f"{c}.f{a}"].to_numpy() for c in faces[f]) for a in "xyz"]
                 square = sum(r * r for r in resultant) - normal * normal
@@ -543,19 +552,10 @@ def assessment_window(wagon: Wagon, data: dict, t) -> tuple[float, float, str]:
     lead, trail = _axle_span_m(wagon)
     t = np.asarray(t, dtype=float)
     travel = _travel_m(data, t)
-    spans = []
-    if tr["twist_mm"] != 0.0:
-        s0 = tr["twist_position_m"]
-        spans.append((s0, s0 + 2 * tr["twist_length_m"] + tr["twist_hold_m"]))
-    if tr["dip_mm"] != 0.0:
-        s0 = tr["dip_position_m"]
-        spans.append((s0, s0 + tr["dip_length_m"]))
-    if spans:
-        a = min(x for x, _ in spans) - lead
-        b = max(y for _, y in spans) - trail
-        t0 = float(np.interp(a, travel, t, left=t[0], right=t[-1]))
-        t1 = float(np.interp(b, travel, t, left=t[0], right=t[-1])) + EVENT_TAIL_S
-        return t0, min(t1, float(t[-1])), "event"
+    span = _event_span_m(data)
+    if span is not None:
+        t0, t1 = _event_window_s(data, t, travel, span, lead, trail)
+        return t0, t1, "event"
     if tr["irregularity"] != "none":
         a = FADE_START_M + FADE_LENGTH_M - trail
         return float(np.interp(a, travel, t, left=t[0], right=t[-1])), float(t[-1]), "irregular"
@@ -565,6 +565,49 @@ def assessment_window(wagon: Wagon, data: dict, t) -> tuple[float, float, str]:
         a = tr["kick_position_m"] + tr["kick_wavelength_m"] - trail
         start = max(start, float(np.interp(a, travel, t, left=t[0], right=t[-1])))
     return start, float(t[-1]), "ideal"
+
+
+def _event_span_m(data: dict) -> tuple[float, float] | None:
+    # the track's twist and dip together: from the first one's start to the last one's end
+    # (m along the track), None without either
+    tr = data["track"]
+    spans = []
+    if tr["twist_mm"] != 0.0:
+        s0 = tr["twist_position_m"]
+        spans.append((s0, s0 + 2 * tr["twist_length_m"] + tr["twist_hold_m"]))
+    if tr["dip_mm"] != 0.0:
+        s0 = tr["dip_position_m"]
+        spans.append((s0, s0 + tr["dip_length_m"]))
+    if not spans:
+        return None
+    return min(x for x, _ in spans), max(y for _, y in spans)
+
+
+def _event_window_s(data, t, travel, span, lead_m: float, trail_m: float) -> tuple[float, float]:
+    # from when the axle at lead_m reaches the event's start to EVENT_TAIL_S after the axle
+    # at trail_m has left its end, inside the run
+    a = float(np.interp(span[0] - lead_m, travel, t, left=t[0], right=t[-1]))
+    b = float(np.interp(span[1] - trail_m, travel, t, left=t[0], right=t[-1])) + EVENT_TAIL_S
+    return a, min(b, float(t[-1]))
+
+
+def bogie_event_windows(wagon: Wagon, data: dict, t) -> list[tuple[float, float]] | None:
+    """Per bogie (leading first) the window (s) of a twist's or dip's passage under it: from
+    when its leading wheelset reaches the event's start to ``EVENT_TAIL_S`` after its
+    trailing wheelset has left the event's end; None without an event. The lock-up of a
+    bogie's wedges is read over its own window (docs/model.md, "Lock-up, ride and safety on
+    the wagon"): over the whole wagon's window a bogie stands still on level track for part
+    of the time and its wedges stick there whatever their friction."""
+    span = _event_span_m(data)
+    if span is None:
+        return None
+    t = np.asarray(t, dtype=float)
+    travel = _travel_m(data, t)
+    out = []
+    for k in range(len(wagon.bogies)):
+        xs = [w.axle[0] for w in wagon.wheelsets[2 * k : 2 * k + 2]]
+        out.append(_event_window_s(data, t, travel, span, max(xs), min(xs)))
+    return out
 
 
 def _travel_m(data: dict, t) -> np.ndarray:
@@ -586,7 +629,7 @@ def track_metrics(wagon: Wagon, data: dict, ch) -> dict:
     quotient against Nadal's limit, carbody accelerations and Sperling's Wz, the wedges'
     lock-up, and on ideal track at constant speed the energy balance of the wagon."""
     from . import ride
-    from .lockup import crossing_edges, lockup_metrics
+    from .lockup import LOCK_THRESHOLD, crossing_edges, lockup_metrics, slid_distance_m
 
     t = ch["time_s"].to_numpy()
     t0, t1, kind = assessment_window(wagon, data, t)
@@ -663,10 +706,34 @@ def track_metrics(wagon: Wagon, data: dict, ch) -> dict:
             name = w.replace(".", "_")
             sticks[name] = {f: ch[f"{name}_{f}_stick"].to_numpy() for f in ("column", "slope")}
     if kind == "event":
-        edges = np.array([t0, t1])
+        # each bogie's wedges over the passage under that bogie (one cycle)
+        locked_count = 0
+        for k, (a, b) in enumerate(bogie_event_windows(wagon, data, t), start=1):
+            if not b > a:
+                # the run ended before the event reached this bogie
+                continue
+            m[f"bogie{k}_lockup_window_start_s"] = a
+            m[f"bogie{k}_lockup_window_end_s"] = b
+            mine = {w: s for w, s in sticks.items() if w.startswith(f"bogie{k}_")}
+            mk = lockup_metrics(t, mine, np.array([a, b]))
+            # how far each face slid over the window (mm, the mean over its points)
+            for w in mine:
+                for f in FACES:
+                    v = ch[f"{w}_{f}_slip_m_s"].to_numpy()
+                    m[f"{w}_{f}_slip_mm"] = 1e3 * slid_distance_m(t, v, a, b)
+            locked_count += mk.pop("wedges_locked")
+            m.update(mk)
+        m["wedges_locked"] = locked_count
+        m.setdefault("lockup_cycles", 0)
+        m.setdefault("lockup_threshold", LOCK_THRESHOLD)
+        for f in FACES:
+            slid = [
+                v for k, v in m.items() if k.startswith("bogie") and k.endswith(f"_{f}_slip_mm")
+            ]
+            m[f"wedge_{f}_slip_mm_max"] = max(slid, default=np.nan)
     else:
         edges = crossing_edges(tt, ch["bogie1_bolster_deflection_m"].to_numpy()[sel])
-    m.update(lockup_metrics(t, sticks, edges))
+        m.update(lockup_metrics(t, sticks, edges))
     m.update(energy_metrics(data, ch, t0, t1, kind))
     return m
 
