@@ -13,11 +13,15 @@ rigid over that cycle ("lock-up"). This module measures that from the contacts' 
 - **locked cycle** (``locked``): both faces' stick shares ≥ ``threshold`` (default
   ``LOCK_THRESHOLD`` = 0.95, "nearly the whole cycle"); the lock-up share of a wedge is the
   share of its cycles that locked, and a wedge counts as locked (``lockup_metrics``) when
-  every cycle locked.
+  every cycle locked;
+- **slid distance** (``slid_distance_m``): how far a face slid over a window, the time
+  integral of its slip speed while slipping (the wagon's ``{w}_{face}_slip_mm``): the
+  physical complement of the stick share, since a face stuck 95 % of the time can still
+  slide a good part of the stroke in the rest.
 
 The cycles are given by their edges (s): the rig's excitation cycles (``periodic_edges``), the
 bounce of a free bolster (``crossing_edges``, upward crossings of its mean), or a single window
-such as the passage of a twist or dip over the vehicle (two edges).
+such as the passage of a twist or dip under a bogie (two edges).
 """
 
 from __future__ import annotations
