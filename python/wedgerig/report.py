@@ -885,9 +885,11 @@ def _render_wagon(rep: Reproduction, add: Callable[[str], None]) -> None:
         tw = rep.m(name)
         rows.append(
             [
-                f"twist: largest wheel unloading ΔQ/Q; wedges locked ({name})",
+                f"twist: largest wheel unloading ΔQ/Q; wedges locked; most a column face "
+                f"slid, mm ({name})",
                 "ΔQ/Q ≤ 0.6 (EN 14363's twist test limit)",
-                f"{_fmt(tw.get('wheel_unloading_max'))}; {_fmt(tw.get('wedges_locked'))}",
+                f"{_fmt(tw.get('wheel_unloading_max'))}; {_fmt(tw.get('wedges_locked'))}; "
+                f"{_fmt(tw.get('wedge_column_slip_mm_max'))}",
                 "—",
             ]
         )
