@@ -13,6 +13,10 @@ pub enum ModelError {
     WheelRail { element: String, what: String },
     #[error("solver settings: {what}")]
     Settings { what: String },
+    /// two output channels with one name (a body and an element named alike): one of them
+    /// would be lost to whoever reads the channels by name
+    #[error("output channel '{channel}' is named twice: give the body or element another name")]
+    DuplicateChannel { channel: String },
 }
 
 /// Why a simulation could not go on.

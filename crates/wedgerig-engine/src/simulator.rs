@@ -132,6 +132,13 @@ impl Simulator {
         let mut mech = Mechanism::new(model);
         let r0 = mech.kin.iter().map(|k| k.pose.rotation).collect();
         let names = output::channel_names(&mech);
+        // every channel is read by its name: refuse a name given twice
+        let mut seen = std::collections::HashSet::new();
+        if let Some(dup) = names.iter().find(|n| !seen.insert(n.as_str())) {
+            return Err(ModelError::DuplicateChannel {
+                channel: dup.clone(),
+            });
+        }
         let plan = OutputPlan::all(&mech);
         let y0 = mech.initial_state();
         let q0 = vec![0.0; mech.n_quadratures()];

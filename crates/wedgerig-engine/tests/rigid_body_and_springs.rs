@@ -236,6 +236,17 @@ fn bad_models_are_refused_before_any_work() {
         .err()
         .unwrap();
     assert!(e.to_string().contains("not positive definite"), "{e}");
+    // a spring named as a body: both would own the channel "mass.fx"
+    let mut m = mass_on_spring(0.0);
+    m.springs[0].name = "mass".into();
+    let e = Simulator::new(m, SolverSettings::default(), 100.0)
+        .err()
+        .unwrap();
+    assert!(
+        e.to_string()
+            .contains("output channel 'mass.fx' is named twice"),
+        "{e}"
+    );
 }
 
 #[test]

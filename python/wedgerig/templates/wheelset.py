@@ -125,7 +125,10 @@ def add_track_mass(b, data: dict, rail: int, *, x_m: float, load_n: float, name:
     body = b.add_free_body(name, m, [m * s2, m, m], [x_m, 0.0, 0.0])
     # the seat above the body by the static deflection: the support carries load + weight
     sink = (load_n + m * g) / (2 * kz)
-    b.add_spring(name, rail, body, k, [x_m, 0.0, sink], [0.0, 0.0, 0.0], damping=c)
+    # the support: its own name, the body owns "{name}.fx" (its resultant force)
+    b.add_spring(
+        f"{name}.support", rail, body, k, [x_m, 0.0, sink], [0.0, 0.0, 0.0], damping=c
+    )
     return body
 
 
