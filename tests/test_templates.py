@@ -143,9 +143,9 @@ def test_the_simulator_reports_every_work_quadrature_as_its_channels_sample_it()
     sim = _engine.Simulator(b, rtol=1e-4, atol=1e-9, max_step=1e-3, output_rate_hz=500.0)
     sim.advance_to(0.3)
     names, x = sim.channel_names(), sim.samples()
-    drive, dissipated, rails = sim.quadratures
+    drive, dissipated, rails, along_x = sim.quadratures
     assert (drive, dissipated) == sim.work
-    assert drive == 0.0 and rails == 0.0 and dissipated > 0.0
+    assert drive == 0.0 and rails == 0.0 and along_x == 0.0 and dissipated > 0.0
     assert x[-1, names.index("work.dissipated")] == dissipated
     assert x[-1, names.index("work.rails")] == rails
 

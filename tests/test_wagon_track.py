@@ -415,10 +415,13 @@ def test_on_the_lumped_track_the_rails_work_closes_the_balance_in_the_faster_fla
     # of the rails' power, their material moving along the track masses' axes) closes the
     # balance the tighter the tolerances (measured 2026-12-23: 1.04 %, and 0.02 % at 100×
     # tighter); the locomotive's work −V·(ΔP_x − J) misses it by 1.5–1.9 % at every tolerance
-    # (rigid rails: 0.02–0.3 %), what the masses' turning takes (the material's velocity has
-    # a part across the track where a mass yaws: not confirmed, a first estimate of that
-    # power gives 75 J against the 30 J gap). So on the lumped track the sampled form is not
-    # the balance's test; its miss is asserted so that a change to the moving track shows
+    # (rigid rails: 0.02–0.3 %). Why, confirmed by the engine's second quadrature, −V·ΣF_x
+    # along the track frame's x: the momentum form is that work (to 0.4 % at 10× tighter
+    # tolerances and 200 Hz samples, 0.07 % at 1 kHz), and what it leaves out is the rails'
+    # material's streaming across the track where a mass yaws or pitches, −V·ΣF·(R·x̂ − x̂):
+    # 62 J of 3645 J dissipated at 10× tighter (measured 2026-12-23). So on the lumped track the
+    # locomotive's work is not the balance's test; its miss is asserted so that a change to
+    # the moving track shows
     def run(tighter: float):
         sc = load_scenario("wagon-empty-critical-speed").replace(
             {
@@ -438,13 +441,20 @@ def test_on_the_lumped_track_the_rails_work_closes_the_balance_in_the_faster_fla
         balance = m["dissipated_window_j"] + m["stored_energy_change_j"]
         quadrature = abs(m["traction_work_quadrature_j"] - balance) / m["dissipated_window_j"]
         assert m["energy_balance_error_quadrature"] == pytest.approx(quadrature, rel=1e-12)
-        return quadrature, m["energy_balance_error"]
+        return quadrature, m["energy_balance_error"], m
 
-    q1, sampled1 = run(1.0)
-    q10, sampled10 = run(10.0)
+    q1, sampled1, _ = run(1.0)
+    q10, sampled10, m = run(10.0)
     assert q1 < 0.02
     assert q10 < 0.3 * q1
     assert sampled1 > 0.01 and sampled10 > 0.01
+    # the momentum form is −V·ΣF_x; the material's cross-track streaming is the rest
+    along_x = m["traction_work_along_x_quadrature_j"]
+    assert m["traction_work_j"] == pytest.approx(along_x, rel=0.01)
+    across = m["traction_work_quadrature_j"] - along_x
+    assert across > 0.01 * m["dissipated_window_j"]
+    balance = m["dissipated_window_j"] + m["stored_energy_change_j"]
+    assert abs(m["traction_work_j"] - balance) == pytest.approx(across, rel=0.15)
 
 
 def test_power_to_keep_the_speed_equals_the_dissipation():
@@ -501,3 +511,9 @@ def test_power_to_keep_the_speed_equals_the_dissipation():
     assert abs(w - d) > 10.0 * abs(w - d - e)
     assert w == pytest.approx(d + e, rel=1e-3)
     assert tight["traction_work_quadrature_j"] == pytest.approx(d + e, rel=3e-3)
+    # on rigid tangent track the rails' material streams along x: the engine's two
+    # quadratures of the rails' work, the material's and −V·ΣF_x, are one integrand
+    for run_m in (m, tight):
+        assert run_m["traction_work_along_x_quadrature_j"] == pytest.approx(
+            run_m["traction_work_quadrature_j"], rel=1e-12
+        )

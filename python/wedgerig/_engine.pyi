@@ -186,10 +186,11 @@ class Simulator:
     def work(self) -> tuple[float, float]:
         """(work done by driven bodies, energy dissipated) so far (J)."""
     @property
-    def quadratures(self) -> tuple[float, float, float]:
+    def quadratures(self) -> tuple[float, float, float, float]:
         """(work done by driven bodies, energy dissipated, work of the rails' material on the
-        wheelsets) so far (J): the quadratures the channels work.drive, work.dissipated and
-        work.rails sample."""
+        wheelsets, −V times the wheel–rail forces along the track frame's x) so far (J): the
+        quadratures the channels work.drive, work.dissipated, work.rails and
+        work.rails_along_x sample."""
     @property
     def failure(self) -> str | None: ...
 

@@ -94,6 +94,7 @@ GLOBAL_CHANNELS = (
     "work.drive",
     "work.dissipated",
     "work.rails",
+    "work.rails_along_x",
 )
 
 

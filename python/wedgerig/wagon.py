@@ -383,6 +383,7 @@ def derive_channels(wagon: Wagon, raw):
     )
     out["dissipated_j"] = raw["work.dissipated"].to_numpy()
     out["rail_work_j"] = raw["work.rails"].to_numpy()
+    out["rail_work_along_x_j"] = raw["work.rails_along_x"].to_numpy()
     return pd.DataFrame(out)
 
 
@@ -783,6 +784,8 @@ def energy_metrics(data: dict, ch, t0: float, t1: float, kind: str) -> dict:
     m = {
         "traction_work_j": work,
         "traction_work_quadrature_j": at("rail_work_j", t1) - at("rail_work_j", t0),
+        "traction_work_along_x_quadrature_j": at("rail_work_along_x_j", t1)
+        - at("rail_work_along_x_j", t0),
         "dissipated_window_j": diss,
         "stored_energy_change_j": stored,
         "traction_power_w": work / dt,

@@ -28,6 +28,11 @@ pub const Q_DRIVE_WORK: usize = 0;
 pub const Q_DISSIPATED: usize = 1;
 /// quadrature index of the work the rails' material does on the wheelsets
 pub const Q_RAIL_WORK: usize = 2;
+/// quadrature index of −V times the wheel–rail forces' component along the track frame's x
+/// (the locomotive's work if the rails' material streamed along x: on rigid tangent track
+/// the same as [`Q_RAIL_WORK`]; on a moving track mass its material streams along the
+/// mass's own axes)
+pub const Q_RAIL_WORK_ALONG_X: usize = 3;
 
 /// Force and moment (about the c.g.) accumulated on a body, world axes.
 #[derive(Clone, Copy, Debug, Default)]
@@ -672,6 +677,19 @@ impl Mechanism {
         self.wheelrails.iter().map(|w| w.rail_power).sum()
     }
 
+    /// −V times the wheel–rail forces on the wheelsets along the track frame's x (W): the
+    /// rate at which the rails change the wheelsets' momentum along the track, times −V
+    /// ([`Q_RAIL_WORK_ALONG_X`]).
+    pub fn rail_power_along_x(&self) -> f64 {
+        let fx: f64 = self
+            .wheelrails
+            .iter()
+            .flat_map(|w| w.points.iter().filter(|p| p.normal > 0.0))
+            .map(|p| p.force.x)
+            .sum();
+        -self.speed * fx
+    }
+
     /// Keeps the anchors proposed by the last evaluation (the final Newton iterate of the step
     /// just taken, which agrees with the accepted state to within the Newton tolerance), to be
     /// installed by [`Mechanism::accept_step`] once the step's output is written.
@@ -864,7 +882,7 @@ impl OdeProblem for Mechanism {
     }
 
     fn n_quadratures(&self) -> usize {
-        3
+        4
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64], dq: &mut [f64]) {
@@ -888,6 +906,7 @@ impl OdeProblem for Mechanism {
         dq[Q_DRIVE_WORK] = self.drive_power();
         dq[Q_DISSIPATED] = self.dissipated_power();
         dq[Q_RAIL_WORK] = self.rail_power();
+        dq[Q_RAIL_WORK_ALONG_X] = self.rail_power_along_x();
     }
 
     fn sparsity(&self) -> Sparsity {

@@ -4,7 +4,7 @@ use nalgebra::UnitQuaternion;
 
 use crate::contact::ContactMode;
 use crate::math::rotation_vector;
-use crate::mechanism::{Mechanism, Q_DISSIPATED, Q_DRIVE_WORK, Q_RAIL_WORK};
+use crate::mechanism::{Mechanism, Q_DISSIPATED, Q_DRIVE_WORK, Q_RAIL_WORK, Q_RAIL_WORK_ALONG_X};
 
 /// Channels of every body, in order, after the body name and a dot. Positions of the c.g. (m),
 /// rotation vector from the initial orientation (rad), velocity (m/s), angular velocity
@@ -48,7 +48,7 @@ pub const WHEELRAIL_CHANNEL_COUNT: usize = 9 + 4 * WHEELRAIL_POINT_CHANNELS.len(
 /// Global channels (J): kinetic and gravitational energy of the free bodies, elastic energy of
 /// springs and contacts, work done by driven bodies, energy dissipated by contacts, work
 /// done by the rails' material on the wheelsets.
-pub const GLOBAL_CHANNELS: [&str; 7] = [
+pub const GLOBAL_CHANNELS: [&str; 8] = [
     "energy.kinetic",
     "energy.gravity",
     "energy.spring",
@@ -56,6 +56,7 @@ pub const GLOBAL_CHANNELS: [&str; 7] = [
     "work.drive",
     "work.dissipated",
     "work.rails",
+    "work.rails_along_x",
 ];
 
 /// All channel names of a mechanism, in sample order.
@@ -311,7 +312,7 @@ fn wheelrail_row(w: &crate::wheelrail::WheelRailForces) -> [f64; WHEELRAIL_CHANN
     row
 }
 
-fn global_row(m: &Mechanism, q: &[f64]) -> [f64; 7] {
+fn global_row(m: &Mechanism, q: &[f64]) -> [f64; GLOBAL_CHANNELS.len()] {
     let spring_energy: f64 = m.springs.iter().map(|s| s.energy).sum();
     let contact_energy: f64 = m.contacts.iter().map(|c| c.energy).sum::<f64>()
         + m.wheelrails.iter().map(|w| w.energy).sum::<f64>();
@@ -323,6 +324,7 @@ fn global_row(m: &Mechanism, q: &[f64]) -> [f64; 7] {
         q[Q_DRIVE_WORK],
         q[Q_DISSIPATED],
         q[Q_RAIL_WORK],
+        q[Q_RAIL_WORK_ALONG_X],
     ]
 }
 

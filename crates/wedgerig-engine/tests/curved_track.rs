@@ -247,7 +247,7 @@ fn wheelset_on_curve(layout: TrackLayout, v: f64, x: f64, y: f64, law: CreepLaw)
     let angular_velocity =
         local.rotation * local.omega - f.omega + rotation * Vector3::new(0.0, v / r, 0.0);
     let mut ws = Body::free(
-        "ws",
+        "wheelset",
         1500.0,
         Vector3::new(800.0, 100.0, 800.0),
         Pose { position, rotation },
@@ -423,7 +423,7 @@ fn a_wheelset_swaying_through_mirrored_canted_curves_mirrors_sample_by_sample() 
                 .collect::<Vec<f64>>()
         };
         (
-            col("ws.y"),
+            col("wheelset.y"),
             col("ws.yaw"),
             col("ws.l.q"),
             col("ws.r.q"),

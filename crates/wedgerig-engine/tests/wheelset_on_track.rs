@@ -52,7 +52,7 @@ fn wheelset_model(v: f64, y0: f64, drop: f64, law: CreepLaw) -> Model {
     m.track = TrackSpeed::constant(v);
     let (phi, z, _, _) = cone_on_knife_edges(y0);
     let mut ws = Body::free(
-        "ws",
+        "wheelset",
         MASS,
         Vector3::from(INERTIA),
         Pose {
@@ -145,9 +145,9 @@ fn static_wheel_loads_sum_to_the_weight_and_mirror_left_right() {
     assert!((last("ws.l.l_v") - LAMBDA).abs() < 1e-6);
     // it stays centred to µm (the kink above) and unyawed
     assert!(
-        last("ws.y").abs() < 1e-5 && last("ws.yaw").abs() < 1e-9,
+        last("wheelset.y").abs() < 1e-5 && last("ws.yaw").abs() < 1e-9,
         "y {} yaw {}",
-        last("ws.y"),
+        last("wheelset.y"),
         last("ws.yaw")
     );
 }
@@ -175,10 +175,10 @@ fn a_centred_wheelset_rolls_freely_at_the_track_speed() {
         assert!(last(&format!("ws.{p}.xi_y")).abs() < 1e-7, "{p}");
         assert!(last(&format!("ws.{p}.fx")).abs() < 1.0, "{p}");
     }
-    assert!(last("ws.x").abs() < 1e-7 && last("ws.vx").abs() < 1e-6);
+    assert!(last("wheelset.x").abs() < 1e-7 && last("wheelset.vx").abs() < 1e-6);
     let (_, _, sl0, _) = cone_on_knife_edges(0.0);
     let r = R0 + LAMBDA * (E_WHEEL - sl0);
-    assert!((last("ws.wy") - v / r).abs() < 1e-6 * v / r);
+    assert!((last("wheelset.wy") - v / r).abs() < 1e-6 * v / r);
 }
 
 #[test]
@@ -254,7 +254,7 @@ fn a_coned_wheelset_released_off_centre_sways_at_klingels_wavelength() {
     .unwrap();
     sim.advance_to(5.0).unwrap();
     let t = sim.sample_times().to_vec();
-    let y = channel(&sim, "ws.y");
+    let y = channel(&sim, "wheelset.y");
     let c = crossings(&t, &y);
     assert!(c.len() >= 3, "{c:?}");
     let period = 2.0 * (c[c.len() - 1] - c[0]) / (c.len() - 1) as f64;

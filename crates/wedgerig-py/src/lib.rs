@@ -694,15 +694,17 @@ impl Simulator {
     }
 
     /// every work quadrature so far (J): (work done by driven bodies, energy dissipated, work
-    /// the rails' material does on the wheelsets), integrated with the states (the channels
-    /// `work.drive`, `work.dissipated`, `work.rails` sample them)
+    /// the rails' material does on the wheelsets, −V times the wheel–rail forces along the
+    /// track frame's x), integrated with the states (the channels `work.drive`,
+    /// `work.dissipated`, `work.rails`, `work.rails_along_x` sample them)
     #[getter]
-    fn quadratures(&self) -> (f64, f64, f64) {
+    fn quadratures(&self) -> (f64, f64, f64, f64) {
         let q = self.sim.quadratures();
         (
             q[wedgerig_engine::mechanism::Q_DRIVE_WORK],
             q[wedgerig_engine::mechanism::Q_DISSIPATED],
             q[wedgerig_engine::mechanism::Q_RAIL_WORK],
+            q[wedgerig_engine::mechanism::Q_RAIL_WORK_ALONG_X],
         )
     }
 
