@@ -54,7 +54,7 @@ def test_the_cli_option_selects_raw_channels(tmp_path):
     assert cols == ["time", *(f"bolster.act_{a}" for a in ("fx", "fy", "fz", "mx", "my", "mz"))]
     # every raw channel
     assert main([*args, "--raw-channels", "*"]) == 0
-    assert len(pd.read_parquet(out / "raw.parquet").columns) == 1 + 705
+    assert len(pd.read_parquet(out / "raw.parquet").columns) == 1 + 706
     # and none: no raw.parquet left from before
     assert main(args) == 0
     assert not (out / "raw.parquet").exists()

@@ -259,7 +259,7 @@ def build_wheelset(data: dict) -> WheelsetAssembly:
             ramp_time=ws["lateral_force_ramp_s"],
         )
         k = np.diag([1.0, PUSH_STIFFNESS, 1.0, 1e-6, 1e-6, 1e-6])
-        b.add_spring("pusher", ip, iw, k, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+        b.add_spring("pusher.spring", ip, iw, k, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
     asm = WheelsetAssembly(builder=b, table=table)
     asm.end_time_s = tr["duration_s"]
     asm.speed_m_s = v0

@@ -126,9 +126,7 @@ def add_track_mass(b, data: dict, rail: int, *, x_m: float, load_n: float, name:
     # the seat above the body by the static deflection: the support carries load + weight
     sink = (load_n + m * g) / (2 * kz)
     # the support: its own name, the body owns "{name}.fx" (its resultant force)
-    b.add_spring(
-        f"{name}.support", rail, body, k, [x_m, 0.0, sink], [0.0, 0.0, 0.0], damping=c
-    )
+    b.add_spring(f"{name}.support", rail, body, k, [x_m, 0.0, sink], [0.0, 0.0, 0.0], damping=c)
     return body
 
 
