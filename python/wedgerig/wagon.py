@@ -555,7 +555,7 @@ def assessment_window(wagon: Wagon, data: dict, t) -> tuple[float, float, str]:
     travel = _travel_m(data, t)
     span = _event_span_m(data)
     if span is not None:
-        t0, t1 = _event_window_s(data, t, travel, span, lead, trail)
+        t0, t1 = _event_window_s(t, travel, span, lead, trail)
         return t0, t1, "event"
     if tr["irregularity"] != "none":
         a = FADE_START_M + FADE_LENGTH_M - trail
@@ -584,7 +584,7 @@ def _event_span_m(data: dict) -> tuple[float, float] | None:
     return min(x for x, _ in spans), max(y for _, y in spans)
 
 
-def _event_window_s(data, t, travel, span, lead_m: float, trail_m: float) -> tuple[float, float]:
+def _event_window_s(t, travel, span, lead_m: float, trail_m: float) -> tuple[float, float]:
     # from when the axle at lead_m reaches the event's start to EVENT_TAIL_S after the axle
     # at trail_m has left its end, inside the run
     a = float(np.interp(span[0] - lead_m, travel, t, left=t[0], right=t[-1]))
@@ -607,7 +607,7 @@ def bogie_event_windows(wagon: Wagon, data: dict, t) -> list[tuple[float, float]
     out = []
     for k in range(len(wagon.bogies)):
         xs = [w.axle[0] for w in wagon.wheelsets[2 * k : 2 * k + 2]]
-        out.append(_event_window_s(data, t, travel, span, max(xs), min(xs)))
+        out.append(_event_window_s(t, travel, span, max(xs), min(xs)))
     return out
 
 
