@@ -17,6 +17,7 @@ from wedgerig.lockup import (
     periodic_edges,
     slid_distance_m,
     stick_shares,
+    stroke_weight,
 )
 
 SHORT = {"excitation.cycles": 4, "excitation.discard_cycles": 1}
@@ -45,6 +46,32 @@ def test_slid_distance_is_the_integral_of_the_slip_speed():
         slid_distance_m(t, v, 0.5, 1.5)
     with pytest.raises(ValueError, match="same shape"):
         slid_distance_m(t, v[:-1], 0.0, 1.0)
+
+
+def test_a_stroke_weighted_share_counts_only_while_the_suspension_moves():
+    # a face that sticks over the first half of a 1 s cycle while the suspension stands
+    # still, and slips over the second half while it moves: 0.5 of the time, 0 of the
+    # stroke; a weight of 1 everywhere is the time share; no weight at all counts 0
+    t = np.linspace(0.0, 1.0, 200_001)
+    stick = (t < 0.5).astype(float)
+    moving = (t >= 0.5).astype(float)
+    assert stick_shares(t, stick, [0.0, 1.0])[0] == pytest.approx(0.5, abs=1e-4)
+    assert stick_shares(t, stick, [0.0, 1.0], moving)[0] == pytest.approx(0.0, abs=1e-4)
+    assert stick_shares(t, stick, [0.0, 1.0], np.ones_like(t))[0] == pytest.approx(0.5, abs=1e-4)
+    assert stick_shares(t, stick, [0.0, 1.0], np.zeros_like(t))[0] == 0.0
+    # the weight from a spring's force: |dF/dt| of a ramp 0 -> 1 kN over [0.5, 1] s
+    w = stroke_weight(t, np.clip(2e3 * (t - 0.5), 0.0, None))
+    assert w[t > 0.6].mean() == pytest.approx(2e3, rel=1e-6)
+    assert w[t < 0.4].max() == 0.0
+    with pytest.raises(ValueError, match="≥ 0"):
+        stick_shares(t, stick, [0.0, 1.0], -moving)
+    # lockup_metrics with weights: the stroke shares decide the lock
+    sticks = {"a": {"column": np.ones_like(t), "slope": stick}}
+    m = lockup_metrics(t, sticks, [0.0, 1.0], weights={"a": moving})
+    assert m["a_slope_stick_share"] == pytest.approx(0.5, abs=1e-4)
+    assert m["a_slope_stroke_stick_share"] == pytest.approx(0.0, abs=1e-4)
+    assert m["a_column_stroke_stick_share"] == pytest.approx(1.0)
+    assert m["wedges_locked"] == 0
 
 
 def test_stick_share_of_a_known_duty_cycle():

@@ -214,20 +214,23 @@ def test_each_bogies_lockup_window_is_the_event_under_it():
     assert bogie_event_windows(wagon, flat, t) is None
 
 
-def test_a_small_twist_locks_the_wedges_and_a_large_one_makes_them_slide():
-    # lock-up is the input against the friction: at the paper's friction a 0.5 mm twist leaves
-    # every wedge stuck on both faces through its bogie's passage (≥ 95 %), the faces sliding
-    # under 0.1 mm, while over a 4 mm twist the columns slide and at most a few wedges count
-    # as locked (measured 2026-12-23: 8 locked and 0.068 mm; 2 and 1.16 mm); the slid
-    # distance grows with the twist
+def test_a_small_twist_locks_more_wedges_than_a_large_one_and_they_slide_less():
+    # lock-up is the input against the friction: at the paper's friction over a 0.5 mm twist
+    # the faces slide under 0.1 mm and some wedges stay stuck through their side's stroke
+    # (≥ 95 % of it, both faces), over a 4 mm twist the columns slide over a millimetre and
+    # none does (measured 2026-12-23: 3 locked, 0.068 mm; 0, 1.16 mm); the slid distance
+    # grows with the twist, and the time shares stay high where the stroke shares fall
     small = simulate(load_scenario("wagon-empty-twist").set("track.twist_mm", 0.5)).metrics
     mid = simulate("wagon-empty-twist").metrics
     large = simulate(load_scenario("wagon-empty-twist").set("track.twist_mm", 4.0)).metrics
-    assert small["wedges_locked"] == 8
-    assert large["wedges_locked"] <= 4
+    assert small["wedges_locked"] > large["wedges_locked"] == 0
     slid = [m["wedge_column_slip_mm_max"] for m in (small, mid, large)]
     assert slid[0] < 0.1 < slid[1] < slid[2]
     assert small["wedge_slope_slip_mm_max"] < 0.1
+    # over the 4 mm twist a column sticks most of the time (the plateau) but not through the
+    # stroke: the two readings part
+    w = "bogie1_wedge_fl_column"
+    assert large[f"{w}_stroke_stick_share"] < large[f"{w}_stick_share"] - 0.2
     # the stiffer the stuck suspension the less a large twist costs against a small one:
     # ΔQ/Q grows with the twist, but less than in proportion
     du = [m["wheel_unloading_max"] for m in (small, mid, large)]
@@ -240,12 +243,14 @@ def test_columns_held_by_friction_leave_the_sloped_faces_the_twists_stroke():
     # while at the paper's friction they slide a good part of a millimetre, the sloped faces
     # take the stroke instead, and the stiffer suspension unloads the wheels more (measured
     # 2026-12-23: columns 0.017 against 0.57 mm, sloped 0.37 against 0.14 mm, ΔQ/Q 0.127
-    # against 0.089). The stick-share detector counts 3 of 8 wedges locked here (2 at the
-    # paper's friction): the sloped faces stick ≥ 95 % of the time yet slide 0.2–0.4 mm in
-    # the rest (docs)
+    # against 0.089). Through the stroke the columns stick (≥ 0.97 against the paper
+    # friction's 0.60–0.95), the sloped faces do not (0.84–0.93): none locked (docs)
     held = simulate("wagon-empty-twist-columns-held").metrics
     paper = simulate("wagon-empty-twist").metrics
     assert held["wedge_column_slip_mm_max"] < 0.1 * paper["wedge_column_slip_mm_max"]
+    col = [v for k, v in held.items() if k.endswith("_column_stroke_stick_share")]
+    assert len(col) == 8 and min(col) > 0.95
+    assert held["wedges_locked"] == 0
     assert held["wedge_slope_slip_mm_max"] > paper["wedge_slope_slip_mm_max"]
     assert held["wheel_unloading_max"] > 1.2 * paper["wheel_unloading_max"]
 

@@ -14,10 +14,12 @@ rigid over that cycle ("lock-up"). This module measures that from the contacts' 
   ``LOCK_THRESHOLD`` = 0.95, "nearly the whole cycle"); the lock-up share of a wedge is the
   share of its cycles that locked, and a wedge counts as locked (``lockup_metrics``) when
   every cycle locked;
+- **stroke share** (``stick_shares(..., weight)`` with ``stroke_weight``): the face stick
+  weighted by how fast the suspension moves (|dF/dt| of a spring across it), the share of
+  the stroke during which the face stuck; the wagon's events lock by it, since a time share
+  counts the stretches where nothing moves and every contact sticks;
 - **slid distance** (``slid_distance_m``): how far a face slid over a window, the time
-  integral of its slip speed while slipping (the wagon's ``{w}_{face}_slip_mm``): the
-  physical complement of the stick share, since a face stuck 95 % of the time can still
-  slide a good part of the stroke in the rest.
+  integral of its slip speed while slipping (the wagon's ``{w}_{face}_slip_mm``).
 
 The cycles are given by their edges (s): the rig's excitation cycles (``periodic_edges``), the
 bounce of a free bolster (``crossing_edges``, upward crossings of its mean), or a single window
@@ -64,15 +66,28 @@ def crossing_edges(t, y) -> np.ndarray:
     return t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i])
 
 
-def stick_shares(t, stick, edges) -> np.ndarray:
+def stick_shares(t, stick, edges, weight=None) -> np.ndarray:
     """The stick share of each cycle between consecutive ``edges``: the time average of the
     face stick (``face_stick``; NaN, an open face, counts 0) over [edges[k], edges[k+1]],
-    trapezoidal on the samples with the ends interpolated. Returns one share per cycle."""
+    trapezoidal on the samples with the ends interpolated. Returns one share per cycle.
+
+    With ``weight`` (≥ 0, the samples' shape) the average is weighted by it instead,
+    ∫ s·w dt / ∫ w dt over the cycle: with w the rate at which the suspension moves there
+    (the wagon's ``stroke_weight``) the share of the *stroke* during which the face stuck,
+    which a stretch of standing still does not dilute; a cycle without weight counts 0."""
     t = np.asarray(t, dtype=float)
     s = np.nan_to_num(np.asarray(stick, dtype=float), nan=0.0)
     edges = np.asarray(edges, dtype=float)
     if t.shape != s.shape:
         raise ValueError(f"t and stick must have the same shape, got {t.shape}, {s.shape}")
+    if weight is not None:
+        wt = np.nan_to_num(np.asarray(weight, dtype=float), nan=0.0)
+        if wt.shape != t.shape or np.any(wt < 0.0):
+            raise ValueError(f"weight must be ≥ 0 with the samples' shape {t.shape}")
+        num = stick_shares(t, s * wt, edges)
+        den = stick_shares(t, wt, edges)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(den > 0.0, num / np.where(den > 0.0, den, 1.0), 0.0)
     out = np.empty(max(0, edges.size - 1))
     for k in range(out.size):
         a, b = edges[k], edges[k + 1]
@@ -113,6 +128,13 @@ def locked(column_shares, slope_shares, threshold: float = LOCK_THRESHOLD) -> np
     return (c >= threshold) & (s >= threshold)
 
 
+def stroke_weight(t, spring_force_n) -> np.ndarray:
+    """The rate at which a suspension moves, from the force of a spring across it (the spring
+    nest between bolster and side frame): |dF/dt| (N/s), proportional to its deflection
+    rate; the weight of ``stick_shares`` for the share of the stroke."""
+    return np.abs(np.gradient(np.asarray(spring_force_n, dtype=float), np.asarray(t, dtype=float)))
+
+
 def lockup_metrics(
     t,
     sticks: dict[str, dict[str, np.ndarray]],
@@ -120,6 +142,7 @@ def lockup_metrics(
     *,
     prefix: str = "",
     threshold: float = LOCK_THRESHOLD,
+    weights: dict[str, np.ndarray] | None = None,
 ) -> dict:
     """Lock-up metrics of a set of wedges over the cycles between ``edges``.
 
@@ -129,7 +152,10 @@ def lockup_metrics(
     per-cycle share), ``_column_stick_share_min`` / ``_slope_stick_share_min`` (the least
     cycle), ``_lockup_share`` (share of the cycles locked); and over all wedges
     ``{prefix}wedges_locked`` (wedges locked in every cycle), ``{prefix}lockup_cycles`` (the
-    number of cycles), ``{prefix}lockup_threshold``."""
+    number of cycles), ``{prefix}lockup_threshold``. With ``weights`` (per wedge a weight
+    series, ``stroke_weight``) also ``_column_stroke_stick_share`` and
+    ``_slope_stroke_stick_share`` (the weighted shares, ``stick_shares``), and a cycle locks
+    by those: both faces stuck through ≥ ``threshold`` of the stroke."""
     edges = np.asarray(edges, dtype=float)
     n = max(0, edges.size - 1)
     m: dict = {f"{prefix}lockup_cycles": n, f"{prefix}lockup_threshold": threshold}
@@ -139,10 +165,14 @@ def lockup_metrics(
     count = 0
     for w, faces in sticks.items():
         shares = {f: stick_shares(t, faces[f], edges) for f in FACES}
-        lk = locked(shares["column"], shares["slope"], threshold)
         for f in FACES:
             m[f"{prefix}{w}_{f}_stick_share"] = float(np.mean(shares[f]))
             m[f"{prefix}{w}_{f}_stick_share_min"] = float(np.min(shares[f]))
+        if weights is not None:
+            shares = {f: stick_shares(t, faces[f], edges, weights[w]) for f in FACES}
+            for f in FACES:
+                m[f"{prefix}{w}_{f}_stroke_stick_share"] = float(np.mean(shares[f]))
+        lk = locked(shares["column"], shares["slope"], threshold)
         m[f"{prefix}{w}_lockup_share"] = float(np.mean(lk))
         count += int(np.all(lk))
     m[f"{prefix}wedges_locked"] = count

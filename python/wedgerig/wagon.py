@@ -271,6 +271,7 @@ def required_channels(wagon: Wagon) -> list[str]:
     for k in range(1, len(wagon.bogies) + 1):
         names += [f"bogie{k}.bolster.{c}" for c in ("z", "rz")]
         names += [f"bogie{k}.side_frame_{s}.x" for s in ("l", "r")]
+        names += [f"bogie{k}.side_frame_{s}.nest.fz" for s in ("l", "r")]
     names += ["carbody.z", "carbody.rz"]
     # the wedges' faces (lock-up), the carbody's forces (its accelerations), every body's
     # fore-and-aft velocity (the wagon's momentum) and the energies
@@ -329,6 +330,10 @@ def derive_channels(wagon: Wagon, raw):
             raw[f"bogie{k}.bolster.rz"].to_numpy() - raw["carbody.rz"].to_numpy()
         )
     out["carbody_sink_m"] = wagon.carbody.cg[2] - raw["carbody.z"].to_numpy()
+    # each side's spring nest (bolster on side frame): its vertical force, N
+    for k in range(1, len(wagon.bogies) + 1):
+        for s in ("l", "r"):
+            out[f"bogie{k}_nest_{s}_fz_n"] = raw[f"bogie{k}.side_frame_{s}.nest.fz"].to_numpy()
     for e, s in _wheels(wagon):
         out[f"{e}_{s}_l_v"] = raw[f"{e}.{s}.l_v"].to_numpy()
     # the wedges' face stick (lockup.face_stick): bogie1_wedge_fl_column_stick, …; and each
@@ -630,7 +635,13 @@ def track_metrics(wagon: Wagon, data: dict, ch) -> dict:
     quotient against Nadal's limit, carbody accelerations and Sperling's Wz, the wedges'
     lock-up, and on ideal track at constant speed the energy balance of the wagon."""
     from . import ride
-    from .lockup import LOCK_THRESHOLD, crossing_edges, lockup_metrics, slid_distance_m
+    from .lockup import (
+        LOCK_THRESHOLD,
+        crossing_edges,
+        lockup_metrics,
+        slid_distance_m,
+        stroke_weight,
+    )
 
     t = ch["time_s"].to_numpy()
     t0, t1, kind = assessment_window(wagon, data, t)
@@ -716,7 +727,13 @@ def track_metrics(wagon: Wagon, data: dict, ch) -> dict:
             m[f"bogie{k}_lockup_window_start_s"] = a
             m[f"bogie{k}_lockup_window_end_s"] = b
             mine = {w: s for w, s in sticks.items() if w.startswith(f"bogie{k}_")}
-            mk = lockup_metrics(t, mine, np.array([a, b]))
+            # a wedge locks when both its faces stick through the stroke of its side's
+            # suspension, weighted by how fast the side's spring nest moves
+            stroke = {
+                s: stroke_weight(t, ch[f"bogie{k}_nest_{s}_fz_n"].to_numpy()) for s in ("l", "r")
+            }
+            weights = {w: stroke[w[-1]] for w in mine}
+            mk = lockup_metrics(t, mine, np.array([a, b]), weights=weights)
             # how far each face slid over the window (mm, the mean over its points)
             for w in mine:
                 for f in FACES:
