@@ -255,6 +255,24 @@ def test_columns_held_by_friction_leave_the_sloped_faces_the_twists_stroke():
     assert held["wheel_unloading_max"] > 1.2 * paper["wheel_unloading_max"]
 
 
+def test_friction_locks_every_wedge_over_the_small_twist_beside_the_papers_friction():
+    # the shipped lock-up pair: the same 0.5 mm twist with the paper's friction and with the
+    # columns held (μ_s 2.0) and the sloped faces at 0.45 / 0.40 (below cot α = 1, the
+    # wedging kept). The locked wagon's wedges stick on both faces through their side's
+    # stroke and slide nothing, the paper friction's columns slide, and the locked
+    # suspension, carried by the stuck contacts' elasticity instead of the springs, unloads
+    # the wheels more (measured 2026-12-23: 8 against 3 locked, 0.000 against 0.068 mm,
+    # ΔQ/Q 0.076 against 0.049)
+    locked = simulate("wagon-empty-twist-small-locked").metrics
+    paper = simulate("wagon-empty-twist-small").metrics
+    assert locked["wedges_locked"] == 8
+    assert paper["wedges_locked"] < 8
+    for m, lo, hi in ((locked, 0.0, 0.005), (paper, 0.03, 0.2)):
+        assert lo <= m["wedge_column_slip_mm_max"] < hi
+    assert locked["wedge_slope_slip_mm_max"] < 0.005
+    assert locked["wheel_unloading_max"] > 1.3 * paper["wheel_unloading_max"]
+
+
 # ---------------------------------------------------------------- ride and safety
 
 
