@@ -540,9 +540,10 @@ def plot_lockup_vs_amplitude(
     """The wedges' lock-up on the wagon against a track event's amplitude (a twist or dip),
     one line per group (e.g. a friction set): each group's rows are dicts with
     ``amplitude_mm`` and the metrics ``wheel_unloading_max``, ``wedges_locked``,
-    ``wedge_column_slip_mm_max`` and ``wedge_slope_slip_mm_max`` (docs/model.md, "Lock-up
-    on the wagon"). Four panels: ΔQ/Q, the wedges counted locked (both faces stuck through ≥ 95 %
-    of their side's suspension stroke over their bogie's window), and the most any wedge's column and sloped face slid."""
+    ``wedge_column_slip_mm_max`` and ``wedge_slope_slip_mm_max`` (docs/model.md, "Lock-up,
+    ride and safety on the wagon"). Four panels: ΔQ/Q, the wedges counted locked (both faces
+    stuck through ≥ 95 % of their side's suspension stroke over their bogie's window), and
+    the most any wedge's column and sloped face slid."""
     fig = _figure(FIGSIZE["loops"])
     axes = _subplots(fig, 2, 2)
     panels = (

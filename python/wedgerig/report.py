@@ -51,6 +51,8 @@ WAGON_EXPERIMENTS = [
     "wagon-curving",
     "wagon-empty-twist",
     "wagon-empty-twist-high-friction",
+    "wagon-empty-twist-small",
+    "wagon-empty-twist-small-locked",
     "wagon-empty-critical-speed",
 ]
 
@@ -881,7 +883,12 @@ def _render_wagon(rep: Reproduction, add: Callable[[str], None]) -> None:
             "—",
         ]
     )
-    for name in ("wagon-empty-twist", "wagon-empty-twist-high-friction"):
+    for name in (
+        "wagon-empty-twist",
+        "wagon-empty-twist-high-friction",
+        "wagon-empty-twist-small",
+        "wagon-empty-twist-small-locked",
+    ):
         tw = rep.m(name)
         rows.append(
             [
