@@ -711,12 +711,16 @@ def track_metrics(wagon: Wagon, data: dict, ch) -> dict:
         m[f"sperling_wz_{direction}_max"] = max(
             m[f"sperling_wz_{direction}{tag}"] for tag in ("_cg", "_bogie1", "_bogie2")
         )
-    # lock-up: one cycle over a twist or dip, else the bounce cycles of each bolster
-    sticks = {}
-    for bogie in wagon.bogies:
+    # lock-up: one cycle over a twist or dip, else the bounce cycles of bogie 1's bolster; a
+    # wedge locks when both its faces stick through the stroke of its side's suspension,
+    # weighted by how fast the side's spring nest moves
+    sticks, weights = {}, {}
+    for k, bogie in enumerate(wagon.bogies, start=1):
+        stroke = {s: stroke_weight(t, ch[f"bogie{k}_nest_{s}_fz_n"].to_numpy()) for s in ("l", "r")}
         for w in bogie.suspension.contacts:
             name = w.replace(".", "_")
             sticks[name] = {f: ch[f"{name}_{f}_stick"].to_numpy() for f in ("column", "slope")}
+            weights[name] = stroke[name[-1]]
     if kind == "event":
         # each bogie's wedges over the passage under that bogie (one cycle)
         locked_count = 0
@@ -727,12 +731,6 @@ def track_metrics(wagon: Wagon, data: dict, ch) -> dict:
             m[f"bogie{k}_lockup_window_start_s"] = a
             m[f"bogie{k}_lockup_window_end_s"] = b
             mine = {w: s for w, s in sticks.items() if w.startswith(f"bogie{k}_")}
-            # a wedge locks when both its faces stick through the stroke of its side's
-            # suspension, weighted by how fast the side's spring nest moves
-            stroke = {
-                s: stroke_weight(t, ch[f"bogie{k}_nest_{s}_fz_n"].to_numpy()) for s in ("l", "r")
-            }
-            weights = {w: stroke[w[-1]] for w in mine}
             mk = lockup_metrics(t, mine, np.array([a, b]), weights=weights)
             # how far each face slid over the window (mm, the mean over its points)
             for w in mine:
@@ -751,7 +749,7 @@ def track_metrics(wagon: Wagon, data: dict, ch) -> dict:
             m[f"wedge_{f}_slip_mm_max"] = max(slid, default=np.nan)
     else:
         edges = crossing_edges(tt, ch["bogie1_bolster_deflection_m"].to_numpy()[sel])
-        m.update(lockup_metrics(t, sticks, edges))
+        m.update(lockup_metrics(t, sticks, edges, weights=weights))
     m.update(energy_metrics(data, ch, t0, t1, kind))
     return m
 
