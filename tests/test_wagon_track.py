@@ -175,6 +175,25 @@ def test_frictionless_twist_unloading_matches_the_twist_stiffness():
     assert r.metrics["wedges_locked"] == 0
 
 
+def test_constant_contact_twist_unloading_lies_between_a_closed_and_an_open_bowl(plateau):
+    # the default constant-contact bearings, friction off: their preload leaves each bowl
+    # point 2.1 kN (21 µm), less than the twist's relative roll lifts at the rim, so one side
+    # of the ring opens and the wagon is softer than the closed ring beside the bearings
+    # (hand: 0.0415), yet stiffer than the bearings alone with the ring carrying no roll
+    # (hand: 0.0099). Measured 2026-12-23: 0.0376
+    import copy
+
+    r, du = plateau["free"]
+    assert r.scenario.data["wagon"]["side_bearing_type"] == "constant-contact"
+    q0 = r.metrics["wheel_static_load_n"]
+    closed = hand_twist_unloading(r.scenario.data) / q0
+    no_ring = copy.deepcopy(r.scenario.data)
+    no_ring["wagon"]["centre_bowl_radius_m"] = 1e-9
+    open_ring = hand_twist_unloading(no_ring) / q0
+    mean = float(np.mean(np.abs(list(du.values()))))
+    assert open_ring < mean < 0.97 * closed
+
+
 def test_wedge_friction_stiffens_the_twist(plateau):
     # stuck wedges add their contacts' stiffness to the springs': the more they stick, the
     # larger the wheel unloading on the same twist
