@@ -1,5 +1,5 @@
-"""A three-piece-bogie freight wagon on track, assembled from the subsystem templates (issue 8,
-first slice): four wheelsets on the rails (``templates.wheelset``, the wheel–rail element),
+"""A three-piece-bogie freight wagon on track, assembled from the subsystem templates (issue
+8): four wheelsets on the rails (``templates.wheelset``, the wheel–rail element),
 two bogies — each a bolster, its secondary suspension and two side frames on its two
 wheelsets' journals (``templates.bogie``) — and the carbody on the two centre bowls and four
 side bearings (``templates.carbody``), in the track frame moving at the track speed.
@@ -11,8 +11,9 @@ with elements ``ws1`` … ``ws4``; ``bogie1.bolster``, ``bogie1.wedge_fl``,
 keys of a scenario give the wheelsets and the track, its suspension tables the suspensions,
 the templates' parameter sets the rest (docs/model.md, "Templates for the wagon").
 
-Not yet here: scenario keys and shipped scenarios of the wagon (the static, critical-speed,
-curving, lock-up and ride experiments of issue 8).
+The experiments (``assembly = "wagon"`` scenarios: standing, critical speed, curving,
+lock-up over a twist or dip, ride on FRA track) are read by ``compute_metrics`` and
+``track_metrics`` (docs/model.md, "The wagon" and the sections after it).
 """
 
 from __future__ import annotations
