@@ -207,3 +207,24 @@ def test_metrics_json_is_strict_json_even_when_a_metric_is_undefined(tmp_path):
     text = (tmp_path / "res" / "metrics.json").read_text()
     m = json.loads(text, parse_constant=lambda c: pytest.fail(f"non-JSON constant {c}"))
     assert m["energy_balance_error"] is None
+
+
+def test_a_wagon_run_summary_says_what_the_run_was_for():
+    # a twist: the wheel unloading and the lock-up with its slid distances, no hunting line
+    # (no kick) and no energy balance (a twist is not ideal track); the numbers are the
+    # metrics' own
+    from wedgerig.cli import _summary
+
+    r = simulate("wagon-empty-twist-small-locked")
+    text = _summary(r)
+    m = r.metrics
+    assert f"ΔQ/Q max {m['wheel_unloading_max']:.3f}" in text
+    assert f"lock-up       {m['wedges_locked']} of 8 wedges locked" in text
+    assert "hunting" not in text and "energy balance" not in text
+    # a curve: no energy balance either (the turning frame works on the bodies), and no
+    # lock-up line (no twist or dip)
+    r = simulate(load_scenario("wagon-curving").set("track.duration_s", 3.0))
+    text = _summary(r)
+    assert "energy_balance_error" not in r.metrics
+    assert "energy balance" not in text and "lock-up" not in text
+    assert "unloading" in text and "curve" in text

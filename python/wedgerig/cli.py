@@ -24,6 +24,50 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
+def _wagon_track_lines(result) -> list[str]:
+    # a wagon on track: what the run was for — the critical speed, the sway at constant
+    # speed, wheel unloading and L/V, lock-up over a twist or dip, ride on irregular track
+    m, tr = result.metrics, result.scenario.data.get("track", {})
+    lines: list[str] = []
+    if "critical_speed_kmh" in m:
+        lines.append(
+            f"critical speed {m['critical_speed_kmh']:6.1f} km/h (decreasing speed: the "
+            "wheelsets' sway dies out below it)"
+        )
+    elif "hunting" in m and tr.get("kick_amplitude_mm", 0.0) != 0.0:
+        state = "hunts" if m["hunting"] == 1 else "settles" if m["hunting"] == 0 else "undecided"
+        lines.append(
+            f"hunting       {state}: sway {m['hunting_amplitude_m'] * 1e3:.3f} mm in the last "
+            f"window, growth {m['hunting_growth_rate_per_s']:+.3f} /s"
+        )
+    if "wheel_unloading_max" in m:
+        nadal = f" (Nadal {m['nadal_limit']:.2f})" if "nadal_limit" in m else ""
+        lines.append(
+            f"unloading     ΔQ/Q max {m['wheel_unloading_max']:.3f} (least wheel load "
+            f"{m['wheel_load_min_n'] / 1e3:.2f} kN of {m['wheel_static_load_n'] / 1e3:.2f}); "
+            f"L/V max {m['lv_max']:.3f}, 2 m Y/Q {m['lv_2m_max']:.3f}{nadal}"
+        )
+    if "bogie1_lockup_window_start_s" in m:
+        lines.append(
+            f"lock-up       {m['wedges_locked']} of 8 wedges locked (both faces stuck through "
+            f"≥ {100 * m['lockup_threshold']:g} % of their side's stroke); faces slid at most "
+            f"{m['wedge_column_slip_mm_max']:.3f} mm (column), "
+            f"{m['wedge_slope_slip_mm_max']:.3f} mm (sloped)"
+        )
+    if tr.get("irregularity", "none") != "none" and "sperling_wz_vertical_max" in m:
+        lines.append(
+            f"ride          Sperling Wz {m['sperling_wz_vertical_max']:.2f} vertical, "
+            f"{m['sperling_wz_lateral_max']:.2f} lateral (largest of the c.g. and over the "
+            f"bogies); carbody a_z rms {m['carbody_az_cg_rms_m_per_s2']:.3f} m/s²"
+        )
+    if m.get("derailed") == 1:
+        lines.append(
+            f"derailed      {m['derailed_wheelset']} left its contact table at "
+            f"t = {m['derailment_time_s']:.3f} s ({m['derailment_distance_m']:.1f} m)"
+        )
+    return lines
+
+
 def _summary(result) -> str:
     m = result.metrics
     lines = [f"scenario      {result.scenario.data.get('name', '?')}  ({result.scenario.source})"]
@@ -81,6 +125,7 @@ def _summary(result) -> str:
             f"warp angle    {m['bogie1_warp_rad'] * 1e3:7.3f} mrad bogie 1, "
             f"{m['bogie2_warp_rad'] * 1e3:.3f} mrad bogie 2",
         ]
+    lines += _wagon_track_lines(result)
     if "curve_radius_m" in m:
         lines.append(
             f"curve         R {m['curve_radius_m']:g} m {m['curve_direction']}, cant "

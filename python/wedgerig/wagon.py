@@ -769,12 +769,15 @@ def energy_metrics(data: dict, ch, t0: float, t1: float, kind: str) -> dict:
     engine's quadrature of the rails' power (channel ``rail_work_j``): no sampling in it,
     but its integrand is taken at the Newton iterate, so it closes the balance less well at
     the default tolerances (docs); ``energy_balance_error_quadrature`` is the balance with
-    it, the one that holds on the lumped track too. NaN-free only for constant speed on ideal track
-    (otherwise the rails move under the wheels, and the frame's acceleration works); a
-    lateral kick is allowed, the window starting after it (``assessment_window``)."""
+    it, the one that holds on the lumped track too. NaN-free only for constant speed on ideal
+    tangent track (otherwise the rails move under the wheels, and the frame's acceleration
+    or, in a curve, its turn works); a lateral kick is allowed, the window starting after it
+    (``assessment_window``)."""
     tr = data["track"]
+    # tangent track only: in a curve the turning frame does work on the bodies (docs)
     ideal = (
         kind == "ideal"
+        and tr["curve"] == "none"
         and tr["twist_mm"] == 0.0
         and tr["dip_mm"] == 0.0
         and (tr["acceleration_m_per_s2"] == 0.0 or tr["ramp_duration_s"] == 0.0)
