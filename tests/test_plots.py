@@ -105,3 +105,19 @@ def test_plot_ride_vs_speed_draws_each_group_and_marks_derailments(tmp_path):
     img = read_png(out, *plots.FIGSIZE["loops"])
     # one colour per group (the default cycle's first two)
     assert has_colour(img, "#1f77b4") and has_colour(img, "#ff7f0e")
+
+
+def test_plot_lockup_vs_amplitude_draws_each_friction_set(tmp_path):
+    def row(a, locked):
+        return {
+            "amplitude_mm": a,
+            "wheel_unloading_max": 0.05 * a,
+            "wedges_locked": locked,
+            "wedge_column_slip_mm_max": 0.3 * a,
+            "wedge_slope_slip_mm_max": 0.1 * a,
+        }
+
+    groups = {"paper": [row(2.0, 1), row(0.5, 3)], "held": [row(0.5, 8), row(2.0, 0)]}
+    out = plots.plot_lockup_vs_amplitude(groups, tmp_path / "lockup.png", "lock-up", "twist, mm")
+    img = read_png(out, *plots.FIGSIZE["loops"])
+    assert has_colour(img, "#1f77b4") and has_colour(img, "#ff7f0e")

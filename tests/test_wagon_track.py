@@ -207,6 +207,29 @@ def test_wedge_friction_stiffens_the_twist(plateau):
     assert shares["default"] > 0.5 and shares["high"] > 0.5
 
 
+def test_each_wedge_is_weighted_by_the_spring_nest_on_its_own_side():
+    # the stroke weight of wedge "…_fl" / "…_rl" is the left nest's, of "…_fr" / "…_rr" the
+    # right one's (the name's last letter): the template's left wedges and left side frame
+    # stand at +y
+    from wedgerig.templates.suspension import SIDE_FRAMES, WEDGES
+
+    for name, (_, sy) in WEDGES.items():
+        assert SIDE_FRAMES[f"side_frame_{name[-1]}"] == sy
+    # and the nest channels are the sides': the twist raises the left rail by c/2 and lowers
+    # the right by c/2, so with bogie 1 on the full cross-level (4–5 s at 18 km/h: its
+    # trailing axle past the ramp at 3.7 s, bogie 2 not yet on it until 5.3 s) the left nest
+    # carries more than before the twist (0.5–2 s) and the right one less (friction off)
+    r = simulate(load_scenario("wagon-empty-twist").set("track.duration_s", 5.0), friction=False)
+    t = r.channels["time_s"].to_numpy()
+    before, on = (t > 0.5) & (t < 2.0), (t > 4.0) & (t < 5.0)
+    change = {
+        side: float(np.mean(f[on]) - np.mean(f[before]))
+        for side in "lr"
+        for f in [r.channels[f"bogie1_nest_{side}_fz_n"].to_numpy()]
+    }
+    assert change["l"] > 10.0 and change["r"] < -10.0
+
+
 def test_each_bogies_lockup_window_is_the_event_under_it():
     # hand numbers at constant speed V: bogie k's window opens when its leading axle (x_lead)
     # reaches the event's start s0, t = (s0 − x_lead)/V, and closes EVENT_TAIL_S after its

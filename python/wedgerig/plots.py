@@ -502,29 +502,16 @@ def plot_ride_vs_speed(groups: dict[str, list[dict]], path_png: str | Path, titl
     wheel is off its rail (ΔQ/Q itself reaches 1 at the first lift), the largest 2 m Y/Q with
     Nadal's limit; a run that derailed is marked x at its speed (its metrics are
     those up to the derailment)."""
-    fig = _figure(FIGSIZE["loops"])
-    axes = _subplots(fig, 2, 2)
     panels = (
         ("sperling_wz_vertical_max", "Sperling Wz, vertical"),
         ("sperling_wz_lateral_max", "Sperling Wz, lateral"),
         ("wheel_lift_share_max", "share lifted (Q < 0.1·Q0)"),
         ("lv_2m_max", "largest Y/Q over 2 m"),
     )
-    nadal = None
-    for label, rows in groups.items():
-        rows = sorted(rows, key=lambda r: r["speed_kmh"])
-        v = np.array([r["speed_kmh"] for r in rows], float)
-        bad = np.array([bool(r.get("derailed")) for r in rows])
-        for ax, (key, _) in zip(axes.flat, panels, strict=True):
-            y = np.array([r.get(key, np.nan) for r in rows], float)
-            (line,) = ax.plot(v, y, "o-", lw=0.8, ms=3, label=label)
-            if bad.any():
-                ax.plot(v[bad], y[bad], "x", ms=8, color=line.get_color())
-        nadal = next((r["nadal_limit"] for r in rows if "nadal_limit" in r), nadal)
-    for ax, (_, name) in zip(axes.flat, panels, strict=True):
-        ax.set_xlabel("speed, km/h")
-        ax.set_ylabel(name)
-        ax.grid(True, lw=0.4, alpha=0.6)
+    fig, axes = _metric_grid(groups, panels, "speed_kmh", "speed, km/h", mark_key="derailed")
+    nadal = next(
+        (r["nadal_limit"] for rows in groups.values() for r in rows if "nadal_limit" in r), None
+    )
     if nadal is not None:
         axes[1, 1].axhline(nadal, ls="--", lw=0.8, color="k", label="Nadal's limit")
     axes[0, 0].plot([], [], "x", color="k", label="derailed (left its table)")
@@ -532,6 +519,27 @@ def plot_ride_vs_speed(groups: dict[str, list[dict]], path_png: str | Path, titl
     axes[1, 1].legend(fontsize="x-small")
     fig.suptitle(title)
     return _save(fig, path_png)
+
+
+def _metric_grid(groups, panels, x_key: str, xlabel: str, mark_key: str | None = None):
+    # a 2 × 2 grid of metrics against x_key, one line per group (rows sorted by x); rows
+    # whose mark_key is true are also marked x. Returns the figure and its axes
+    fig = _figure(FIGSIZE["loops"])
+    axes = _subplots(fig, 2, 2)
+    for label, rows in groups.items():
+        rows = sorted(rows, key=lambda r: r[x_key])
+        x = np.array([r[x_key] for r in rows], float)
+        bad = np.array([bool(r.get(mark_key)) for r in rows]) if mark_key else None
+        for ax, (key, _) in zip(axes.flat, panels, strict=True):
+            y = np.array([r.get(key, np.nan) for r in rows], float)
+            (line,) = ax.plot(x, y, "o-", lw=0.8, ms=3, label=label)
+            if bad is not None and bad.any():
+                ax.plot(x[bad], y[bad], "x", ms=8, color=line.get_color())
+    for ax, (_, name) in zip(axes.flat, panels, strict=True):
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(name)
+        ax.grid(True, lw=0.4, alpha=0.6)
+    return fig, axes
 
 
 def plot_lockup_vs_amplitude(
@@ -544,24 +552,13 @@ def plot_lockup_vs_amplitude(
     ride and safety on the wagon"). Four panels: ΔQ/Q, the wedges counted locked (both faces
     stuck through ≥ 95 % of their side's suspension stroke over their bogie's window), and
     the most any wedge's column and sloped face slid."""
-    fig = _figure(FIGSIZE["loops"])
-    axes = _subplots(fig, 2, 2)
     panels = (
         ("wheel_unloading_max", "wheel unloading ΔQ/Q (max)"),
         ("wedges_locked", "wedges locked (of 8)"),
         ("wedge_column_slip_mm_max", "column face slid, mm (most of any wedge)"),
         ("wedge_slope_slip_mm_max", "sloped face slid, mm (most of any wedge)"),
     )
-    for label, rows in groups.items():
-        rows = sorted(rows, key=lambda r: r["amplitude_mm"])
-        x = np.array([r["amplitude_mm"] for r in rows], float)
-        for ax, (key, _) in zip(axes.flat, panels, strict=True):
-            y = np.array([r.get(key, np.nan) for r in rows], float)
-            ax.plot(x, y, "o-", lw=0.8, ms=3, label=label)
-    for ax, (_, name) in zip(axes.flat, panels, strict=True):
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel(name)
-        ax.grid(True, lw=0.4, alpha=0.6)
+    fig, axes = _metric_grid(groups, panels, "amplitude_mm", xlabel)
     axes[0, 0].legend(fontsize="x-small")
     fig.suptitle(title)
     return _save(fig, path_png)
